@@ -1,0 +1,288 @@
+"""The planar serial arm: forward kinematics, joint positions and Jacobians.
+
+Notation (used everywhere in the course)
+----------------------------------------
+* ``n`` revolute joints in the plane, link lengths ``L1 .. Ln`` (any unit, metres in the notebooks).
+* Joint angles ``q = (θ1, .., θn)`` in **radians**; θ1 is measured from the x axis, every
+  later θi relative to the previous link, counter-clockwise positive.
+* Absolute link angles ``φi = θ1 + .. + θi``; the tool orientation is ``φ = φn``.
+* Tip (end-effector) position ``x = Σ Li cos φi``, ``y = Σ Li sin φi``.
+* Arrays: configurations have shape ``(..., n)``; every method broadcasts over the
+  leading axes, so a 500 x 500 grid of configurations is one call.
+* Tasks: ``"position"`` (x, y) has m = 2 rows, ``"pose"`` (x, y, φ) has m = 3 rows.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ikcourse._validate import as_float_array, choice
+
+Task = Literal["position", "pose"]
+TASKS: tuple[str, ...] = ("position", "pose")
+TASK_DIM: dict[str, int] = {"position": 2, "pose": 3}
+
+
+def wrap_angle(angle: ArrayLike) -> np.ndarray:
+    """Wrap angles to the interval (-π, π].
+
+    Parameters
+    ----------
+    angle : array_like
+        Angles in radians, any shape.
+
+    Returns
+    -------
+    numpy.ndarray
+        The same angles, shifted by multiples of 2π into (-π, π].
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> wrap_angle([3 * np.pi / 2, -np.pi, np.pi, 0.5]).round(4).tolist()
+    [-1.5708, 3.1416, 3.1416, 0.5]
+    """
+    a = np.asarray(angle, dtype=float)
+    wrapped = np.remainder(a + np.pi, 2 * np.pi) - np.pi
+    return np.where(wrapped == -np.pi, np.pi, wrapped)
+
+
+def task_for_target(target: np.ndarray, task: str | None) -> str:
+    """Infer the task from a target's last dimension (2 → position, 3 → pose).
+
+    Raises ``ValueError`` naming ``task`` or ``target`` when they disagree.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> task_for_target(np.zeros(2), None), task_for_target(np.zeros(3), None)
+    ('position', 'pose')
+    """
+    if task is None:
+        if target.ndim == 0 or target.shape[-1] not in (2, 3):
+            raise ValueError(
+                f"target must have last dimension 2 (x, y) or 3 (x, y, phi), got shape {target.shape}")
+        return "position" if target.shape[-1] == 2 else "pose"
+    choice(task, "task", TASKS)
+    if target.ndim == 0 or target.shape[-1] != TASK_DIM[task]:
+        raise ValueError(
+            f"target must have last dimension {TASK_DIM[task]} for task={task!r}, got shape {target.shape}")
+    return task
+
+
+class PlanarArm:
+    """A planar serial arm of ``n`` revolute joints.
+
+    Parameters
+    ----------
+    lengths : array_like, shape (n,)
+        Link lengths L1..Ln; each finite and > 0.
+
+    Examples
+    --------
+    The 3-link arm of the lecture's worked Newton-Raphson example:
+
+    >>> import numpy as np
+    >>> arm = PlanarArm([2.0, 1.0, 1.0])
+    >>> arm.n, arm.reach
+    (3, (0.0, 4.0))
+    >>> q0 = np.array([np.pi / 3, np.pi / 6, np.pi / 6])
+    >>> arm.pose(q0).round(4).tolist()        # x, y, phi
+    [0.5, 3.5981, 2.0944]
+    """
+
+    def __init__(self, lengths: ArrayLike) -> None:
+        arr = np.array(lengths, dtype=float, copy=True) if _is_numeric(lengths) else None
+        if arr is None or arr.ndim != 1 or arr.size == 0:
+            raise ValueError(f"lengths must be a non-empty 1-D sequence of numbers, got {lengths!r}")
+        if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+            raise ValueError(f"lengths must all be finite and > 0, got {lengths!r}")
+        arr.setflags(write=False)
+        self._lengths = arr
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def n(self) -> int:
+        """Number of joints (and links)."""
+        return int(self._lengths.size)
+
+    @property
+    def lengths(self) -> np.ndarray:
+        """Link lengths, shape ``(n,)`` (read-only)."""
+        return self._lengths
+
+    @property
+    def reach(self) -> tuple[float, float]:
+        """Inner and outer radius ``(r_min, r_max)`` of the reachable annulus.
+
+        ``r_max = Σ Li``; ``r_min = max(0, 2 max(Li) − Σ Li)``: the longest link folded
+        back by all the others.
+
+        Examples
+        --------
+        >>> PlanarArm([2.0, 1.0]).reach
+        (1.0, 3.0)
+        """
+        total = float(self._lengths.sum())
+        return max(0.0, 2.0 * float(self._lengths.max()) - total), total
+
+    def __repr__(self) -> str:
+        return f"PlanarArm(lengths={self._lengths.tolist()})"
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, PlanarArm) and np.array_equal(self._lengths, other._lengths)
+
+    def __hash__(self) -> int:
+        return hash(tuple(self._lengths.tolist()))
+
+    # ------------------------------------------------------------------ kinematics
+    def _angles(self, q: ArrayLike, name: str = "q") -> np.ndarray:
+        q = as_float_array(q, name, last_dim=self.n)
+        return np.cumsum(q, axis=-1)
+
+    def joint_positions(self, q: ArrayLike) -> np.ndarray:
+        """Positions of the base, every joint and the tip.
+
+        Parameters
+        ----------
+        q : array_like, shape (..., n)
+            Joint angles in radians.
+
+        Returns
+        -------
+        numpy.ndarray, shape (..., n + 1, 2)
+            Row 0 is the base (0, 0), row n the tip.
+
+        Examples
+        --------
+        >>> PlanarArm([1.0, 1.0]).joint_positions([0.0, np.pi / 2]).round(6).tolist()
+        [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]
+        """
+        phi = self._angles(q)
+        steps = self._lengths[..., None] * np.stack([np.cos(phi), np.sin(phi)], axis=-1)
+        zero = np.zeros(steps.shape[:-2] + (1, 2))
+        return np.concatenate([zero, np.cumsum(steps, axis=-2)], axis=-2)
+
+    def fk(self, q: ArrayLike) -> np.ndarray:
+        """Forward kinematics: the tip position.
+
+        Parameters
+        ----------
+        q : array_like, shape (..., n)
+            Joint angles in radians.
+
+        Returns
+        -------
+        numpy.ndarray, shape (..., 2)
+            ``x = Σ Li cos(θ1 + .. + θi)``, ``y = Σ Li sin(θ1 + .. + θi)``.
+
+        Examples
+        --------
+        >>> arm = PlanarArm([2.0, 1.0])
+        >>> arm.fk([0.0, 0.0]).tolist()
+        [3.0, 0.0]
+        >>> arm.fk(np.zeros((500, 500, 2))).shape        # a whole grid in one call
+        (500, 500, 2)
+        """
+        phi = self._angles(q)
+        return np.stack([np.cos(phi) @ self._lengths, np.sin(phi) @ self._lengths], axis=-1)
+
+    def pose(self, q: ArrayLike) -> np.ndarray:
+        """Tip position and orientation ``(x, y, φ)`` with ``φ = θ1 + .. + θn`` (not wrapped).
+
+        Parameters
+        ----------
+        q : array_like, shape (..., n)
+
+        Returns
+        -------
+        numpy.ndarray, shape (..., 3)
+
+        Examples
+        --------
+        >>> PlanarArm([1.0, 1.0]).pose([np.pi / 2, -np.pi / 2]).round(6).tolist()
+        [1.0, 1.0, 0.0]
+        """
+        phi = self._angles(q)
+        xy = np.stack([np.cos(phi) @ self._lengths, np.sin(phi) @ self._lengths], axis=-1)
+        return np.concatenate([xy, phi[..., -1:]], axis=-1)
+
+    def jacobian(self, q: ArrayLike, task: Task = "position") -> np.ndarray:
+        """The Jacobian ``J = ∂(x, y[, φ]) / ∂(θ1..θn)``, in closed form.
+
+        Column i is the tip velocity when joint i alone turns at 1 rad/s:
+        ``∂x/∂θi = −Σ_{k≥i} Lk sin φk``, ``∂y/∂θi = Σ_{k≥i} Lk cos φk``, ``∂φ/∂θi = 1``.
+
+        Parameters
+        ----------
+        q : array_like, shape (..., n)
+            Joint angles in radians.
+        task : {"position", "pose"}
+            ``"position"`` gives the 2 x n Jacobian of (x, y); ``"pose"`` adds the row of φ.
+
+        Returns
+        -------
+        numpy.ndarray, shape (..., 2, n) or (..., 3, n)
+
+        Examples
+        --------
+        >>> arm = PlanarArm([2.0, 1.0, 1.0])
+        >>> arm.jacobian([0.0, 0.0, 0.0]).tolist()       # the lecture's singular home position
+        [[0.0, 0.0, 0.0], [4.0, 2.0, 1.0]]
+        >>> arm.jacobian(np.zeros((4, 3)), task="pose").shape
+        (4, 3, 3)
+        """
+        choice(task, "task", TASKS)
+        phi = self._angles(q)
+        lx = self._lengths * np.cos(phi)
+        ly = self._lengths * np.sin(phi)
+        # reverse cumulative sums: column i collects links i..n
+        dx = 0.0 - np.flip(np.cumsum(np.flip(ly, -1), -1), -1)  # 0.0 - x avoids printing -0.0
+        dy = np.flip(np.cumsum(np.flip(lx, -1), -1), -1)
+        rows = [dx, dy]
+        if task == "pose":
+            rows.append(np.ones_like(dx))
+        return np.stack(rows, axis=-2)
+
+    def residual(self, q: ArrayLike, target: ArrayLike, task: Task | None = None) -> np.ndarray:
+        """The IK residual ``F(θ) = FK(θ) − target``.
+
+        Parameters
+        ----------
+        q : array_like, shape (..., n)
+            Joint angles in radians.
+        target : array_like, shape (..., 2) or (..., 3)
+            Desired ``(x, y)`` or ``(x, y, φ)``; broadcasts against ``q``'s leading axes.
+        task : {"position", "pose"}, optional
+            Inferred from the target when omitted (2 values → position, 3 → pose).
+
+        Returns
+        -------
+        numpy.ndarray, shape (..., m)
+            For the pose task the angle error is wrapped to (−π, π], so a target
+            orientation of 2π/3 and one of 2π/3 − 2π are the same target.
+
+        Examples
+        --------
+        >>> arm = PlanarArm([2.0, 1.0, 1.0])
+        >>> q0 = np.array([np.pi / 3, np.pi / 6, np.pi / 6])
+        >>> arm.residual(q0, [0.5, 3.0, 2 * np.pi / 3]).round(4).tolist()
+        [0.0, 0.5981, 0.0]
+        """
+        target = as_float_array(target, "target")
+        task = task_for_target(target, task)
+        if task == "position":
+            return self.fk(q) - target
+        f = self.pose(q) - target
+        return np.concatenate([f[..., :2], wrap_angle(f[..., 2:])], axis=-1)
+
+
+def _is_numeric(value) -> bool:
+    try:
+        np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return False
+    return True

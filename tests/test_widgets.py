@@ -1,0 +1,55 @@
+"""The FK explorer, driven headlessly: sliders move the drawing and the readout, in place."""
+
+import numpy as np
+import pytest
+
+from ikcourse import PlanarArm
+from ikcourse.widgets import FKExplorer, make_figure
+
+
+def test_sliders_move_arm_and_readout_in_place():
+    arm = PlanarArm([2.0, 1.0])
+    ex = FKExplorer(arm)
+    fig = ex.figure
+    artists = (ex.arm_artist.links, ex.arm_artist.joints, ex.arm_artist.tip)
+    n_lines = len(ex.ax.lines)
+    assert "(3.000, 0.000)" in ex.readout.value
+
+    ex.sliders[0].value = 90
+    ex.sliders[1].value = -90
+    expected = arm.fk(np.radians([90, -90]))          # (1, 2)
+    np.testing.assert_allclose(ex.tip, expected, atol=1e-12)
+    np.testing.assert_allclose(ex.arm_artist.tip.get_xydata()[0], expected, atol=1e-12)
+    np.testing.assert_allclose(ex.arm_artist.links.get_xydata(), arm.joint_positions(np.radians([90, -90])),
+                               atol=1e-12)
+    assert "(1.000, 2.000)" in ex.readout.value and "φ = 0.0°" in ex.readout.value
+    # same figure, same artists, no new lines
+    assert ex.figure is fig and len(ex.ax.lines) == n_lines
+    assert (ex.arm_artist.links, ex.arm_artist.joints, ex.arm_artist.tip) == artists
+    # the trail recorded every position
+    assert ex.trail.get_xydata().shape[0] == 3
+    fig.canvas.draw()
+
+
+def test_set_q_and_display_bundle():
+    ex = FKExplorer(PlanarArm([1.0, 1.0, 1.0]), q0=[0.1, 0.2, 0.3], trace=False)
+    np.testing.assert_allclose(ex.q, [0.1, 0.2, 0.3])
+    ex.set_q([0.0, np.pi / 2, 0.0])
+    assert [s.value for s in ex.sliders] == pytest.approx([0.0, 90.0, 0.0])
+    assert "(1.000, 2.000)" in ex.readout.value
+    bundle = ex._repr_mimebundle_()
+    assert "application/vnd.jupyter.widget-view+json" in bundle
+
+
+def test_making_a_widget_figure_leaves_the_backend_alone():
+    import matplotlib
+    before = matplotlib.get_backend()
+    make_figure()
+    assert matplotlib.get_backend() == before
+
+
+def test_explorer_rejects_bad_input():
+    with pytest.raises(ValueError, match="arm"):
+        FKExplorer([1.0, 1.0])
+    with pytest.raises(ValueError, match="q0"):
+        FKExplorer(PlanarArm([1.0, 1.0]), q0=[0.0])

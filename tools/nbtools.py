@@ -1,0 +1,164 @@
+"""Notebook maintenance for ikcourse: execute in place, and check hygiene.
+
+Usage (from the repository root, inside the course's venv)::
+
+    python tools/nbtools.py execute [NOTEBOOK ...]   # re-run in a fresh kernel, store outputs
+    python tools/nbtools.py check   [NOTEBOOK ...]   # report hygiene problems, exit 1 if any
+
+With no notebook given, every ``notebooks/*.ipynb`` is used.
+
+Executing is deterministic: each notebook runs top to bottom in a fresh kernel with its
+own folder as working directory; widget state is stored (so static HTML shows the
+widgets) and the random widget model ids are renamed in order of appearance, so running
+twice gives byte-identical files.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+import sys
+import uuid
+from pathlib import Path
+
+import nbformat
+
+ROOT = Path(__file__).resolve().parents[1]
+NOTEBOOK_GLOB = "notebooks/*.ipynb"
+SLIDE_TYPES = {"slide", "subslide", "fragment", "skip", "notes", "-"}
+WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
+IGNORE_TAG = "nbval-ignore-output"
+# Paths of this machine that must never reach a stored output.
+MACHINE_PATH = re.compile(r"(/work/|/root/|/home/|/tmp/|/usr/|/opt/|site-packages|[A-Za-z]:\\\\)")
+
+
+def notebook_paths(args: list[str] | None = None) -> list[Path]:
+    """The notebooks named in ``args``, or all of ``notebooks/*.ipynb``."""
+    if args:
+        return [Path(a).resolve() for a in args]
+    return sorted(ROOT.glob(NOTEBOOK_GLOB))
+
+
+# ---------------------------------------------------------------------------- execute
+def _stable_widget_ids(nb, seed: str) -> str:
+    """Serialize ``nb`` with its random widget model ids renamed to fixed ones.
+
+    Ids are numbered in a deterministic walk: the widgets displayed in outputs, in
+    cell order, each followed depth-first by the models its state refers to.
+    """
+    text = nbformat.writes(nb)
+    state = nb.metadata.get("widgets", {}).get("application/vnd.jupyter.widget-state+json", {})
+    state = state.get("state", {})
+    order: list[str] = []
+
+    def visit(model_id: str) -> None:
+        if model_id in order:
+            return
+        order.append(model_id)
+        for ref in re.findall(r"IPY_MODEL_([0-9a-f]{32})", json.dumps(state.get(model_id, {}), sort_keys=True)):
+            visit(ref)
+
+    for cell in nb.cells:
+        for out in cell.get("outputs", []):
+            model = out.get("data", {}).get(WIDGET_MIME)
+            if model:
+                visit(model["model_id"])
+    for model_id in sorted(state, key=lambda k: json.dumps(state[k], sort_keys=True)):
+        visit(model_id)
+    for i, old in enumerate(order):
+        new = uuid.UUID(hashlib.sha1(f"{seed}:{i}".encode()).hexdigest()[:32]).hex
+        text = text.replace(old, new)
+    # re-serialize so the renamed keys are sorted again (nbformat's own layout)
+    return json.dumps(json.loads(text), indent=1, sort_keys=True, ensure_ascii=False) + "\n"
+
+
+def execute(path: Path, output: Path | None = None, timeout: int = 600) -> Path:
+    """Execute ``path`` top to bottom in a fresh kernel and write it (in place by default)."""
+    from nbclient import NotebookClient
+
+    nb = nbformat.read(path, as_version=4)
+    client = NotebookClient(nb, timeout=timeout, kernel_name="python3", store_widget_state=True, record_timing=False,
+                            resources={"metadata": {"path": str(path.parent)}})
+    client.execute()
+    if not _has_widgets(nb):
+        nb.metadata.pop("widgets", None)
+    output = output or path
+    output.write_text(_stable_widget_ids(nb, path.stem), encoding="utf-8")
+    return output
+
+
+def _has_widgets(nb) -> bool:
+    return any(WIDGET_MIME in o.get("data", {}) for c in nb.cells if c.cell_type == "code"
+               for o in c.get("outputs", []))
+
+
+# ---------------------------------------------------------------------------- hygiene
+def hygiene_problems(path: Path) -> list[str]:
+    """Everything wrong with a notebook's stored state, as readable lines (empty if clean).
+
+    Checked: valid nbformat; a kernelspec; slideshow metadata on every cell; every code
+    cell executed with stored outputs; execution counts 1..n in order; no stored error;
+    no machine path in any output; ``nbval-ignore-output`` only on cells that display a
+    widget (the only outputs nbval cannot compare).
+    """
+    problems: list[str] = []
+    try:
+        nb = nbformat.read(path, as_version=4)
+        nbformat.validate(nb)
+    except Exception as exc:
+        return [f"not a valid notebook: {exc}"]
+    if "kernelspec" not in nb.metadata:
+        problems.append("no kernelspec in the notebook metadata (JupyterLab would ask for a kernel)")
+    counts = []
+    for i, cell in enumerate(nb.cells):
+        where = f"cell {i} ({cell.cell_type})"
+        slide = cell.metadata.get("slideshow", {}).get("slide_type")
+        if slide not in SLIDE_TYPES:
+            problems.append(f"{where}: no slideshow slide_type (got {slide!r})")
+        if cell.cell_type != "code":
+            continue
+        counts.append(cell.execution_count)
+        outputs = cell.get("outputs", [])
+        if cell.execution_count is None:
+            problems.append(f"{where}: not executed (no execution count)")
+        if not outputs:
+            problems.append(f"{where}: no stored output, so nbval would check nothing here")
+        for out in outputs:
+            if out.output_type == "error":
+                problems.append(f"{where}: stored error {out.get('ename')}: {out.get('evalue')}")
+            text = json.dumps({k: v for k, v in out.items() if k != "data"}) + json.dumps(
+                {k: v for k, v in out.get("data", {}).items() if not k.startswith("image/")})
+            if MACHINE_PATH.search(text):
+                problems.append(f"{where}: machine path in output: {MACHINE_PATH.search(text).group(0)!r}")
+        tags = cell.metadata.get("tags", [])
+        if IGNORE_TAG in tags and not any(WIDGET_MIME in o.get("data", {}) for o in outputs):
+            problems.append(f"{where}: tagged {IGNORE_TAG} but displays no widget")
+    if counts and counts != list(range(1, len(counts) + 1)):
+        problems.append(f"execution counts are {counts}, not 1..{len(counts)} in order "
+                        "(run top to bottom in a fresh kernel: python tools/nbtools.py execute)")
+    return problems
+
+
+def main(argv: list[str]) -> int:
+    if not argv or argv[0] not in {"execute", "check"}:
+        print(__doc__)
+        return 2
+    command, paths = argv[0], notebook_paths(argv[1:])
+    bad = 0
+    for p in paths:
+        rel = p.relative_to(ROOT) if p.is_relative_to(ROOT) else p
+        if command == "execute":
+            print(f"executing {rel} ...", flush=True)
+            execute(p)
+        problems = hygiene_problems(p)
+        bad += bool(problems)
+        for line in problems:
+            print(f"{rel}: {line}")
+    if command == "check":
+        print(f"{len(paths) - bad} of {len(paths)} notebooks clean")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
