@@ -1,0 +1,107 @@
+"""The base of every explorer: an ipympl canvas made without switching backends, and controls.
+
+The design rules every explorer follows are in the docstring of :mod:`ikcourse.widgets`.
+"""
+
+from __future__ import annotations
+
+import sys
+import warnings
+
+import ipywidgets as widgets
+from matplotlib.figure import Figure
+
+
+def _ipympl_classes():
+    """ipympl's canvas classes, imported without letting ipympl switch the backend.
+
+    ``import ipympl`` calls ``matplotlib.use("module://ipympl.backend_nbagg")`` when
+    matplotlib is loaded; that would turn every later inline figure of the notebook into
+    a widget. The previous backend is put back, so importing leaves no trace.
+    """
+    import matplotlib
+
+    before = matplotlib.rcParams._get_backend_or_none()
+    from ipympl.backend_nbagg import Canvas, FigureManager
+
+    if matplotlib.rcParams._get_backend_or_none() != before:
+        if before is None:  # the backend had not been chosen yet: leave it to matplotlib again
+            matplotlib.rcParams["backend"] = matplotlib.rcsetup._auto_backend_sentinel
+            if "matplotlib.pyplot" in sys.modules:
+                sys.modules["matplotlib.pyplot"].switch_backend(matplotlib.rcsetup._auto_backend_sentinel)
+        else:
+            matplotlib.use(before, force=True)
+    return Canvas, FigureManager
+
+
+def make_figure(figsize: tuple[float, float] = (5.0, 5.0), *, dpi: int = 80,
+                toolbar: bool = False) -> Figure:
+    """A matplotlib ``Figure`` on its own ipympl canvas (a widget), outside pyplot.
+
+    The canvas is ``fig.canvas``; put it in an ipywidgets layout to show it. The
+    figure is not registered with pyplot, so it is never shown twice and the
+    notebook's backend is left alone.
+
+    Parameters
+    ----------
+    figsize : (float, float)
+        Size in inches; at the default dpi 80 a 5 x 5 figure is 400 x 400 px,
+        which leaves room for controls on a 1280 x 720 slide.
+    dpi : int
+    toolbar : bool
+        Show ipympl's pan/zoom toolbar.
+
+    Examples
+    --------
+    >>> fig = make_figure((4, 3))
+    >>> type(fig.canvas).__name__
+    'Canvas'
+    """
+    Canvas, FigureManager = _ipympl_classes()
+    fig = Figure(figsize=figsize, dpi=dpi, layout="constrained")
+    canvas = Canvas(fig)
+    with warnings.catch_warnings():  # ipympl's Toolbar trips a traitlets deprecation notice
+        warnings.simplefilter("ignore", DeprecationWarning)
+        FigureManager(canvas, id(fig))  # gives the canvas its toolbar widget
+    canvas.header_visible = False
+    canvas.footer_visible = False
+    canvas.resizable = False
+    canvas.toolbar_visible = "fade-in-fade-out" if toolbar else False
+    return fig
+
+
+class Explorer:
+    """Base class of the course's explorers: a figure, some controls, one layout.
+
+    Subclasses build ``self.figure`` with :func:`make_figure`, their controls, and
+    ``self.widget`` (the layout shown in the notebook).
+    """
+
+    figure: Figure
+    widget: widgets.Widget
+
+    def redraw(self) -> None:
+        """Ask the canvas to redraw at the next chance (cheap, non-blocking)."""
+        self.figure.canvas.draw_idle()
+
+    def _repr_mimebundle_(self, **kwargs):
+        return self.widget._repr_mimebundle_(**kwargs)
+
+    def close(self) -> None:
+        """Close the widgets and the canvas."""
+        self.widget.close()
+
+
+def angle_slider(description: str, value_deg: float = 0.0, *, limit: float = 180.0,
+                 step: float = 1.0) -> widgets.FloatSlider:
+    """A joint-angle slider in degrees, the unit students read most easily.
+
+    Examples
+    --------
+    >>> angle_slider("θ1", 30).value
+    30.0
+    """
+    return widgets.FloatSlider(value=float(value_deg), min=-limit, max=limit, step=step,
+                               description=description, continuous_update=True,
+                               readout_format=".0f", style={"description_width": "3em"},
+                               layout=widgets.Layout(width="320px"))
