@@ -247,6 +247,18 @@ class PlanarArm:
             rows.append(np.ones_like(dx))
         return np.stack(rows, axis=-2)
 
+    def resolve_task(self, target: ArrayLike, task: Task | None = None) -> str:
+        """The task a target asks for: ``task`` if given (checked), else 2 values → position, 3 → pose.
+
+        Solvers call this so that any arm type can define its own tasks.
+
+        Examples
+        --------
+        >>> PlanarArm([1.0, 1.0]).resolve_task([1.0, 0.5])
+        'position'
+        """
+        return task_for_target(as_float_array(target, "target"), task)
+
     def residual(self, q: ArrayLike, target: ArrayLike, task: Task | None = None) -> np.ndarray:
         """The IK residual ``F(θ) = FK(θ) − target``.
 
