@@ -283,9 +283,10 @@ class SpatialArm:
 
     The arm implements the solver protocol of the course: ``n``, ``resolve_task``, ``residual``
     and ``jacobian``. Tasks: ``"pose"`` (6 rows: position and rotation-vector orientation
-    error; the target is a 4 x 4 homogeneous matrix, or a ``(..., 4, 4)`` batch) and
-    ``"position"`` (3 rows: the target is a point, shape ``(..., 3)``). A target is recognized
-    by its shape: trailing ``(4, 4)`` → pose, trailing ``3`` → position.
+    error; the target is a 4 x 4 homogeneous matrix or a ``(..., 4, 4)`` batch, or the same pose
+    as a vector ``(p, rotation vector)``, shape ``(..., 6)``) and ``"position"`` (3 rows: the
+    target is a point, shape ``(..., 3)``). A target is recognized by its shape: trailing
+    ``(4, 4)`` or ``6`` → pose, trailing ``3`` → position (:meth:`resolve_task`).
 
     Examples
     --------
