@@ -53,3 +53,22 @@ def test_explorer_rejects_bad_input():
         FKExplorer([1.0, 1.0])
     with pytest.raises(ValueError, match="q0"):
         FKExplorer(PlanarArm([1.0, 1.0]), q0=[0.0])
+
+
+def test_moves_after_the_first_draw_are_blitted_not_redrawn():
+    ex = FKExplorer(PlanarArm([2.0, 1.0]))
+    canvas = ex.figure.canvas
+    full_draws = []
+    canvas.mpl_connect("draw_event", lambda event: full_draws.append(event))
+    canvas.draw()                                   # the first full render caches the background
+    assert len(full_draws) == 1 and ex._background is not None
+    before = np.asarray(canvas.buffer_rgba()).copy()
+    ex.sliders[0].value = 120
+    after = np.asarray(canvas.buffer_rgba())
+    assert len(full_draws) == 1                     # no second full draw: the arm was blitted
+    assert not np.array_equal(before, after)        # and the pixels changed
+    # a static export (savefig) still shows the animated arm and does not poison the cache
+    import io
+    buf = io.BytesIO()
+    ex.figure.savefig(buf, format="png")
+    assert buf.getvalue()[:8] == b"\x89PNG\r\n\x1a\n" and ex._background is None

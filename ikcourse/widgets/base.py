@@ -74,15 +74,49 @@ class Explorer:
     """Base class of the course's explorers: a figure, some controls, one layout.
 
     Subclasses build ``self.figure`` with :func:`make_figure`, their controls, and
-    ``self.widget`` (the layout shown in the notebook).
+    ``self.widget`` (the layout shown in the notebook), change artists in their callbacks
+    and then call :meth:`redraw`.
+
+    Blitting: a subclass that registers the artists its callbacks change with
+    :meth:`animate` gets fast redraws — the static background (axes, ticks, workspace) is
+    rendered once and cached, and a move only redraws the registered artists. Without
+    registration :meth:`redraw` falls back to a full ``draw_idle``.
     """
 
     figure: Figure
     widget: widgets.Widget
+    _animated: tuple = ()
+    _background = None
+
+    def animate(self, *artists) -> None:
+        """Register the artists that change on every move (they are then blitted)."""
+        for a in artists:
+            a.set_animated(True)
+        self._animated = tuple(self._animated) + tuple(artists)
+        if not getattr(self, "_draw_cid", None):
+            self._draw_cid = self.figure.canvas.mpl_connect("draw_event", self._on_full_draw)
+
+    def _on_full_draw(self, event) -> None:
+        canvas = self.figure.canvas
+        if canvas.is_saving():          # savefig draws animated artists itself: cache nothing
+            self._background = None
+            return
+        self._background = canvas.copy_from_bbox(self.figure.bbox)
+        self._draw_animated()
+
+    def _draw_animated(self) -> None:
+        for a in self._animated:
+            self.figure.draw_artist(a)
 
     def redraw(self) -> None:
-        """Ask the canvas to redraw at the next chance (cheap, non-blocking)."""
-        self.figure.canvas.draw_idle()
+        """Show the current state: blit the animated artists, or ask for a full redraw."""
+        canvas = self.figure.canvas
+        if self._background is None:
+            canvas.draw_idle()
+            return
+        canvas.restore_region(self._background)
+        self._draw_animated()
+        canvas.blit(self.figure.bbox)
 
     def _repr_mimebundle_(self, **kwargs):
         return self.widget._repr_mimebundle_(**kwargs)

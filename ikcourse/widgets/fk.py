@@ -61,6 +61,7 @@ class FKExplorer(Explorer):
         self._trace = trace
         (self.trail,) = ax.plot([], [], ".", color=COLORS["tip"], ms=2, alpha=0.5, zorder=2)
         self._trail_xy: list[np.ndarray] = []
+        self.animate(*self.arm_artist.artists, self.trail)
         self.sliders = [angle_slider(f"θ{i + 1}", np.degrees(v)) for i, v in enumerate(q0)]
         self.readout = widgets.HTML(layout=widgets.Layout(width="320px"))
         for s in self.sliders:
