@@ -70,3 +70,15 @@ def test_artist_on_static_axes_and_bad_input():
         SpatialExplorer(q0=np.zeros(5))
     two = SpatialExplorer(SpatialArm([0.0, 0.0], [1.0, 1.0], [0.0, 0.0]))
     assert len(two.sliders) == 2 and two.ax.get_title() == "2-joint arm"
+
+
+def test_slider_moves_are_blitted_after_the_first_draw():
+    ex = SpatialExplorer(q0=[0.0, 0.8, -0.5, 0.3, 0.6, 0.2])
+    canvas = ex.figure.canvas
+    full_draws = []
+    canvas.mpl_connect("draw_event", lambda event: full_draws.append(event))
+    canvas.draw()
+    assert len(full_draws) == 1 and ex._background is not None
+    before = np.asarray(canvas.buffer_rgba()).copy()
+    ex.sliders[1].value = 10.0
+    assert len(full_draws) == 1 and not np.array_equal(before, np.asarray(canvas.buffer_rgba()))

@@ -167,6 +167,7 @@ class SpatialExplorer(Explorer):
         setup_axes3d(ax, arm)
         ax.set_title(arm.name or f"{arm.n}-joint arm")
         self.arm_artist = SpatialArmArtist(ax, arm, q0)
+        self.animate(*self.arm_artist.artists)   # slider moves are blitted; a view rotation redraws all
         self.sliders = [angle_slider(f"θ{i + 1}", np.degrees(v)) for i, v in enumerate(q0)]
         self.readout = widgets.HTML(layout=widgets.Layout(width="340px"))
         for s in self.sliders:
