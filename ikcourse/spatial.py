@@ -807,3 +807,43 @@ def puma_closed_form(arm: SpatialArm, target: ArrayLike) -> np.ndarray:
     q[..., 3:] -= arm.offset[3:]
     q = np.where(np.isnan(q).any(-1, keepdims=True), np.nan, q)
     return _wrap(q.reshape(q.shape[:-4] + (8, 6)))
+
+
+def puma_branch(arm: SpatialArm, q: ArrayLike) -> dict[str, np.ndarray]:
+    """Which of the 8 branches of a PUMA-like arm each configuration is on (geometric tests).
+
+    * ``"right"``: seen from above, looking from the base at the wrist centre, the upper arm (its
+      shoulder offset ``d3 z1``) is on the right of that line (False: on the left);
+    * ``"up"``: the elbow (origin of frame 2) is above the line from the shoulder to the wrist
+      centre, in the arm's vertical plane (False: elbow down);
+    * ``"flip"``: the wrist is flipped, ``θ5 < 0`` (wrapped).
+
+    Parameters
+    ----------
+    arm : SpatialArm
+        A PUMA-like arm (see :func:`puma_closed_form`).
+    q : array_like, shape (..., 6)
+
+    Returns
+    -------
+    dict of str to numpy.ndarray of bool, each of shape (...)
+
+    Examples
+    --------
+    >>> arm = puma560()
+    >>> b = puma_branch(arm, puma_closed_form(arm, arm.fk(np.array([0.3, 0.6, -0.9, 0.4, 0.8, -0.5]))))
+    >>> len(set(zip(b["right"].tolist(), b["up"].tolist(), b["flip"].tolist())))
+    8
+    """
+    F = arm.frames(q)
+    z1 = F[..., 1, :3, 2]
+    s = F[..., 1, :3, 3]
+    e = F[..., 2, :3, 3]
+    c = F[..., 6, :3, 3] - arm.d[5] * F[..., 6, :3, 2]          # wrist centre
+    up_z = np.array([0.0, 0.0, 1.0])
+    right_dir = np.cross(c * [1.0, 1.0, 0.0], up_z)
+    m = np.cross(z1, c - s)
+    m = np.where((m[..., 2] < 0)[..., None], -m, m)
+    return {"right": np.sum(z1 * right_dir, axis=-1) * np.sign(arm.d[2] or 1.0) > 0,
+            "up": np.sum((e - s) * m, axis=-1) > 0,
+            "flip": _wrap(np.asarray(q, dtype=float)[..., 4] + arm.offset[4]) < 0}

@@ -10,7 +10,7 @@ from hypothesis.extra.numpy import arrays
 from ikcourse.solvers import solve
 from ikcourse.spatial import (PUMA560_DH, SpatialArm, as_pose, dh_transform, distinct_solutions, hat,
                               homogeneous, pose_error, pose_matrix, pose_vector, puma560,
-                              puma_closed_form, rotation_from_vector, rotation_vector, wrap_joints)
+                              puma_branch, puma_closed_form, rotation_from_vector, rotation_vector, wrap_joints)
 
 ARM = puma560()
 
@@ -245,6 +245,18 @@ def test_closed_form_gives_eight_distinct_solutions(seed):
     flip = Q[0::2] + [0, 0, 0, np.pi, 0, np.pi]
     flip[:, 4] *= -1
     np.testing.assert_allclose(wrap_joints(flip - Q[1::2]), 0.0, atol=1e-9)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_branch_labels_follow_the_closed_form_order(seed):
+    Q = puma_closed_form(ARM, _generic_pose(seed))
+    b = puma_branch(ARM, Q)
+    assert len(set(zip(b["right"].tolist(), b["up"].tolist(), b["flip"].tolist()))) == 8
+    # order: shoulder (2) × elbow (2) × wrist (2)
+    assert len(set(b["right"][:4].tolist())) == 1 and b["right"][0] != b["right"][4]
+    assert b["flip"][0::2].tolist() != b["flip"][1::2].tolist()
+    for k in (0, 4):
+        assert len(set(b["up"][k:k + 2].tolist())) == 1 and b["up"][k] != b["up"][k + 2]
 
 
 def test_closed_form_reports_unreachable_poses_and_rejects_other_arms():
