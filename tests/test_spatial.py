@@ -254,7 +254,7 @@ def test_branch_labels_follow_the_closed_form_order(seed):
     assert len(set(zip(b["right"].tolist(), b["up"].tolist(), b["flip"].tolist()))) == 8
     # order: shoulder (2) × elbow (2) × wrist (2)
     assert len(set(b["right"][:4].tolist())) == 1 and b["right"][0] != b["right"][4]
-    assert b["flip"][0::2].tolist() != b["flip"][1::2].tolist()
+    assert np.all(b["flip"][0::2] != b["flip"][1::2])
     for k in (0, 4):
         assert len(set(b["up"][k:k + 2].tolist())) == 1 and b["up"][k] != b["up"][k + 2]
 
