@@ -12,6 +12,7 @@ from __future__ import annotations
 import ipywidgets as widgets
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.ticker import MaxNLocator
 from numpy.typing import ArrayLike
 
 from ikcourse._validate import as_float_array, positive_float
@@ -25,11 +26,13 @@ FRAME_COLORS = ("#D55E00", "#009E73", "#0072B2")
 LINK_COLOR = "#555555"
 
 
-def setup_axes3d(ax: Axes, arm: SpatialArm, *, margin: float = 0.0, elev: float = 22.0,
-                 azim: float = -55.0) -> None:
+def setup_axes3d(ax: Axes, arm: SpatialArm, *, radius: float | None = None, margin: float = 0.0,
+                 elev: float = 22.0, azim: float = -55.0) -> None:
     """Cubic 3-D axes centred on the base, big enough for every configuration of ``arm``.
 
-    A grey pedestal is drawn under the base (the DH table starts at the shoulder).
+    ``radius`` (half the cube's side) defaults to the bound ``arm.reach``; pass a smaller one to
+    zoom in on particular configurations. A grey pedestal is drawn under the base (the DH table
+    starts at the shoulder).
 
     Examples
     --------
@@ -39,7 +42,7 @@ def setup_axes3d(ax: Axes, arm: SpatialArm, *, margin: float = 0.0, elev: float 
     >>> [round(float(v), 3) for v in ax.get_xlim()]
     [-1.034, 1.034]
     """
-    r = _radius(arm) * (1 + margin)
+    r = (_radius(arm) if radius is None else positive_float(radius, "radius")) * (1 + margin)
     ax.set_xlim(-r, r)
     ax.set_ylim(-r, r)
     ax.set_zlim(-r, r)
@@ -47,6 +50,8 @@ def setup_axes3d(ax: Axes, arm: SpatialArm, *, margin: float = 0.0, elev: float 
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(MaxNLocator(4))
     ax.view_init(elev=elev, azim=azim)
     ax.plot([0, 0], [0, 0], [-r, 0], "-", color="#BBBBBB", lw=9, solid_capstyle="butt")  # a pedestal
     ax.plot([0], [0], [0], "s", color=COLORS["joint"], ms=8)
