@@ -73,8 +73,9 @@ def check_coinciding_target(target) -> CheckResult:
         if rep.boundary:
             q = two_link_ik(l1, l2, t, tol=1e-6)
             circle = "outer" if abs(r - r_max) < abs(r - r_min) else "inner"
+            note = " (θ2 = +180° and −180° are one angle)" if circle == "inner" else ""
             return True, (f"r = {r:.4g}, on the {circle} circle: both branches are "
-                          f"θ = {_fmt(np.degrees(q[0]))}° (θ2 = ±180° is one angle).")
+                          f"θ = {_fmt(np.degrees(q[0]))}°{note}.")
         q = two_link_ik(l1, l2, t)
         return False, (f"r = {r:.4g} is strictly inside the annulus, where the branches differ "
                        f"(θ2 = ±{np.degrees(q[0, 1]):.1f}°). They meet where the arm is straight (θ2 = 0) "
