@@ -12,6 +12,7 @@ nothing is printed, nothing is downloaded. Submodules, one concept each:
 """
 
 from ikcourse.arm import PlanarArm, wrap_angle
+from ikcourse.solvers import IKResult, solve
 
-__all__ = ["PlanarArm", "wrap_angle"]
+__all__ = ["IKResult", "PlanarArm", "solve", "wrap_angle"]
 __version__ = "0.1.0"
