@@ -300,3 +300,19 @@ def test_distinct_solutions_clusters_modulo_two_pi():
         distinct_solutions(q, tol=-1.0)
     with pytest.raises(ValueError, match="q"):
         distinct_solutions(np.zeros(3))
+
+
+def test_dls_joint_speed_bound_near_the_wrist_singularity():
+    """Notebook 09's claim: ‖Jᵀ(JJᵀ + λ²I)⁻¹ v‖ ≤ ‖v‖ / (2λ), while J⁻¹ v grows like 1/sin θ5."""
+    rng = np.random.default_rng(4)
+    q = rng.uniform(-np.pi, np.pi, (500, 6))
+    q[:, 4] = rng.choice([-1, 1], 500) * 10.0 ** rng.uniform(-6, -1, 500)
+    J = ARM.jacobian(q)
+    v = rng.normal(size=(500, 6))
+    for lam in (0.01, 0.05, 0.2):
+        q_dot = np.swapaxes(J, -1, -2) @ np.linalg.solve(J @ np.swapaxes(J, -1, -2) + lam**2 * np.eye(6),
+                                                          v[..., None])
+        ratio = np.linalg.norm(q_dot[..., 0], axis=-1) / np.linalg.norm(v, axis=-1)
+        assert ratio.max() <= 1 / (2 * lam) * (1 + 1e-9)
+    exact = np.linalg.norm(np.linalg.solve(J, v[..., None])[..., 0], axis=-1) / np.linalg.norm(v, axis=-1)
+    assert exact[np.abs(q[:, 4]) < 1e-5].min() > 1e2          # the inverse blows up
