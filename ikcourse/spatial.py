@@ -39,7 +39,7 @@ TASK_DIM: dict[str, int] = {"position": 3, "pose": 6}
 
 #: The Unimation PUMA 560 in standard DH parameters (Corke's Robotics Toolbox model
 #: ``Puma560``, after Corke & Armstrong-Hélouvry 1994); metres and radians. The base frame is at
-#: the shoulder (the pedestal, 0.672 m high in Corke's model, is left out).
+#: the shoulder; the pedestal below it is left out (its height would only shift z).
 PUMA560_DH: dict[str, tuple[float, ...]] = {
     "d": (0.0, 0.0, 0.15005, 0.4318, 0.0, 0.0),
     "a": (0.0, 0.4318, 0.0203, 0.0, 0.0, 0.0),
