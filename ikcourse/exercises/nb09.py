@@ -29,6 +29,11 @@ SINGULAR_THETA5 = np.pi / 3
 LINK_ROW = (np.pi / 2, 0.2, 0.3, np.pi / 2)
 
 
+def _bound(x: float) -> str:
+    """A tiny number as a bound, so that a message does not depend on the last bits of a float."""
+    return "< 1e-12" if x < 1e-12 else f"= {x:.0e}"
+
+
 def _same_configuration(q1: np.ndarray, q2: np.ndarray, tol: float = 1e-6) -> bool:
     return bool(np.abs(wrap_joints(q1 - q2)).max() < tol)
 
@@ -59,7 +64,7 @@ def check_wrist_flip(q) -> CheckResult:
         if _same_configuration(v, np.array(FLIP_Q)):
             return False, "that is FLIP_Q itself (up to turns of 2π); find a different branch."
         if err <= 1e-9:
-            return True, f"pose error {err:.0e}: the same tool pose, another branch."
+            return True, f"pose error {_bound(err)}: the same tool pose, another branch."
         return False, (f"the tool misses the pose by {err:.3g} (position and rotation vector). "
                        "Keep θ1..θ3 (the wrist centre stays), then turn θ4 and θ6 by π and flip "
                        "the sign of θ5.")
@@ -74,7 +79,7 @@ def check_singular_configuration(q) -> CheckResult:
             return False, f"θ5 must be π/3 (you gave {v[4]:.4f} rad): the wrist is not the singularity asked for."
         s = np.linalg.svd(ARM.jacobian(v), compute_uv=False)
         if s[-1] <= 1e-6:
-            return True, f"σ_min(J) = {s[-1]:.0e}: the arm has lost a direction of motion."
+            return True, f"σ_min(J) {_bound(s[-1])}: the arm has lost a direction of motion."
         return False, (f"σ_min(J) = {s[-1]:.3g}, not singular. With the wrist fine, the elbow "
                        "must be: stretch (or fold) the arm so that the forearm, from the elbow to the "
                        "wrist centre, lines up with the upper arm. In the arm's plane the forearm "
