@@ -1,0 +1,221 @@
+"""The velocity explorer of notebook 03: joint angles and joint rates as sliders, ẋ = J θ̇ as arrows.
+
+Column i of the Jacobian is the tip velocity when joint i alone turns at 1 rad/s; with
+rates θ̇ the tip velocity is the sum of the columns weighted by the rates. The drawing
+shows exactly that: one arrow per joint (``J[:, i] θ̇_i``), placed head to tail from the
+tip, and their sum, the tip velocity, as a thicker arrow. :class:`VelocityArrows` is the
+drawing (also used for static figures); :class:`VelocityExplorer` adds the sliders.
+"""
+
+from __future__ import annotations
+
+import ipywidgets as widgets
+import numpy as np
+from matplotlib.axes import Axes
+from numpy.typing import ArrayLike
+
+from ikcourse._validate import as_float_array, positive_float
+from ikcourse.arm import PlanarArm
+from ikcourse.plotting import COLORS, ArmArtist, draw_workspace, setup_workspace_axes
+from ikcourse.widgets.base import Explorer, angle_slider, make_figure
+
+#: One colour per joint's column (Okabe-Ito, distinct from the arm's blue and the tip's orange).
+JOINT_COLORS = ("#009E73", "#CC79A7", "#D55E00", "#56B4E9", "#F0E442", "#999999", "#000000")
+VELOCITY_COLOR = "#222222"
+
+
+class VelocityArrows:
+    """The tip velocity ``J θ̇`` and its per-joint parts ``J[:, i] θ̇_i`` as arrows, updated in place.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    arm : PlanarArm
+    q, qdot : array_like, shape (n,)
+        Joint angles (radians) and joint rates (rad/s).
+    time_scale : float
+        Arrows show ``time_scale`` seconds of motion (an arrow of a velocity v is
+        ``v · time_scale`` long in the units of the axes).
+    total : bool
+        Draw the sum (the tip velocity) as well.
+    head_to_tail : bool
+        Chain the per-joint arrows (their sum is then the tip velocity); with False every
+        arrow starts at the tip (the column picture).
+
+    Attributes
+    ----------
+    columns, velocity : matplotlib.quiver.Quiver
+        The per-joint arrows (head to tail from the tip) and the tip-velocity arrow.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> ax = Figure().add_subplot()
+    >>> arrows = VelocityArrows(ax, PlanarArm([1.0, 1.0]), [0.0, 0.0], [1.0, 0.0], time_scale=1.0)
+    >>> arrows.velocity.get_offsets().tolist(), float(arrows.velocity.U[0]), float(arrows.velocity.V[0])
+    ([[2.0, 0.0]], 0.0, 2.0)
+    """
+
+    def __init__(self, ax: Axes, arm: PlanarArm, q: ArrayLike, qdot: ArrayLike, *,
+                 time_scale: float = 0.5, total: bool = True, head_to_tail: bool = True,
+                 width: float = 0.012) -> None:
+        if not isinstance(arm, PlanarArm):
+            raise ValueError(f"arm must be a PlanarArm, got {arm!r}")
+        self.ax, self.arm = ax, arm
+        self.time_scale = positive_float(time_scale, "time_scale")
+        self.head_to_tail = bool(head_to_tail)
+        colors = [JOINT_COLORS[i % len(JOINT_COLORS)] for i in range(arm.n)]
+        zeros = np.zeros(arm.n)
+        common = dict(angles="xy", scale_units="xy", scale=1.0, zorder=6)
+        self.columns = ax.quiver(zeros, zeros, zeros, zeros, color=colors, width=width * 0.8, **common)
+        self.velocity = ax.quiver([0.0], [0.0], [0.0], [0.0], color=VELOCITY_COLOR, width=width, **common)
+        self.velocity.set_visible(total)
+        self.update(q, qdot)
+
+    def update(self, q: ArrayLike, qdot: ArrayLike) -> None:
+        """Move the arrows to configuration ``q`` with rates ``qdot`` (no new artists)."""
+        q = as_float_array(q, "q", last_dim=self.arm.n)
+        qdot = as_float_array(qdot, "qdot", last_dim=self.arm.n)
+        tip = self.arm.fk(q)
+        parts = self.arm.jacobian(q) * qdot * self.time_scale          # (2, n): column i times θ̇_i
+        if self.head_to_tail:
+            starts = tip + np.concatenate([np.zeros((2, 1)), np.cumsum(parts, axis=1)[:, :-1]], axis=1).T
+        else:
+            starts = np.broadcast_to(tip, (self.arm.n, 2))
+        self.columns.set_offsets(starts)
+        self.columns.set_UVC(parts[0], parts[1])
+        total = parts.sum(axis=1)
+        self.velocity.set_offsets(tip[None, :])
+        self.velocity.set_UVC([total[0]], [total[1]])
+
+
+class VelocityExplorer(Explorer):
+    """Joint angles and joint rates as sliders; the tip velocity and the columns of J as arrows.
+
+    Parameters
+    ----------
+    arm : PlanarArm
+    q0 : array_like, shape (n,), optional
+        Initial joint angles in radians (zeros by default).
+    qdot0 : array_like, shape (n,), optional
+        Initial joint rates in rad/s (0.5 for joint 1, zero for the others by default).
+    time_scale : float
+        Arrows show this many seconds of motion.
+    rate_limit : float
+        The rate sliders go from −rate_limit to +rate_limit rad/s.
+    figsize : (float, float)
+
+    Attributes
+    ----------
+    angle_sliders : list of ipywidgets.FloatSlider
+        Joint angles in degrees.
+    rate_sliders : list of ipywidgets.FloatSlider
+        Joint rates in rad/s.
+    readout : ipywidgets.HTML
+        ẋ = J θ̇, the speed and each joint's part.
+    arrows : VelocityArrows
+    arm_artist : ArmArtist
+
+    Examples
+    --------
+    >>> ex = VelocityExplorer(PlanarArm([1.0, 1.0]))
+    >>> ex.rate_sliders[0].value = 1.0
+    >>> ex.velocity.round(6).tolist()          # straight arm along x, joint 1 at 1 rad/s
+    [0.0, 2.0]
+    >>> "(0.000, 2.000)" in ex.readout.value
+    True
+    """
+
+    def __init__(self, arm: PlanarArm, q0: ArrayLike | None = None, qdot0: ArrayLike | None = None, *,
+                 time_scale: float = 0.5, rate_limit: float = 1.0,
+                 figsize: tuple[float, float] = (5.0, 5.0)) -> None:
+        if not isinstance(arm, PlanarArm):
+            raise ValueError(f"arm must be a PlanarArm, got {arm!r}")
+        self.arm = arm
+        q0 = np.zeros(arm.n) if q0 is None else as_float_array(q0, "q0", last_dim=arm.n)
+        if qdot0 is None:
+            qdot0 = np.zeros(arm.n)
+            qdot0[0] = 0.5
+        qdot0 = as_float_array(qdot0, "qdot0", last_dim=arm.n)
+        if q0.ndim != 1 or qdot0.ndim != 1:
+            raise ValueError(f"q0 and qdot0 must have shape ({arm.n},)")
+        rate_limit = positive_float(rate_limit, "rate_limit")
+        if np.any(np.abs(qdot0) > rate_limit):
+            raise ValueError(f"qdot0 must lie within ±rate_limit = ±{rate_limit:g} rad/s, got {qdot0.tolist()}")
+
+        self.figure = make_figure(figsize)
+        ax = self.ax = self.figure.add_subplot()
+        setup_workspace_axes(ax, arm)
+        draw_workspace(ax, arm, alpha=0.1)
+        ax.set_title(f"ẋ = J θ̇   (arrows: {time_scale:g} s of motion)")
+        self.arm_artist = ArmArtist(ax, arm, q0)
+        self.arrows = VelocityArrows(ax, arm, q0, qdot0, time_scale=time_scale)
+
+        self.angle_sliders = [angle_slider(f"θ{i + 1}", np.degrees(v)) for i, v in enumerate(q0)]
+        self.rate_sliders = [
+            widgets.FloatSlider(value=float(v), min=-rate_limit, max=rate_limit, step=0.05,
+                                description=f"θ̇{i + 1}", readout_format=".2f", continuous_update=True,
+                                style={"description_width": "3em"}, layout=widgets.Layout(width="320px"))
+            for i, v in enumerate(qdot0)]
+        for s in self.angle_sliders + self.rate_sliders:
+            s.observe(self._on_change, names="value")
+        self.readout = widgets.HTML(layout=widgets.Layout(width="340px"))
+        controls = widgets.VBox([widgets.HTML("<b>Joint angles (degrees)</b>"), *self.angle_sliders,
+                                 widgets.HTML("<b>Joint rates (rad/s)</b>"), *self.rate_sliders,
+                                 self.readout])
+        self.widget = widgets.HBox([self.figure.canvas, controls], layout=widgets.Layout(align_items="center"))
+        self._update()
+
+    @property
+    def q(self) -> np.ndarray:
+        """Joint angles in radians, shape (n,)."""
+        return np.radians([s.value for s in self.angle_sliders])
+
+    @property
+    def qdot(self) -> np.ndarray:
+        """Joint rates in rad/s, shape (n,)."""
+        return np.array([s.value for s in self.rate_sliders], dtype=float)
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """The tip velocity ``J(θ) θ̇``, shape (2,)."""
+        return self.arm.jacobian(self.q) @ self.qdot
+
+    def set_state(self, q: ArrayLike | None = None, qdot: ArrayLike | None = None) -> None:
+        """Move the sliders to ``q`` (radians) and/or ``qdot`` (rad/s) at once; one redraw."""
+        pairs = []
+        if q is not None:
+            q = as_float_array(q, "q", last_dim=self.arm.n)
+            pairs += list(zip(self.angle_sliders, np.degrees(q)))
+        if qdot is not None:
+            qdot = as_float_array(qdot, "qdot", last_dim=self.arm.n)
+            pairs += list(zip(self.rate_sliders, qdot))
+        for s, v in pairs:
+            s.unobserve(self._on_change, names="value")
+            s.value = float(v)
+            s.observe(self._on_change, names="value")
+        self._update()
+
+    def _on_change(self, change=None) -> None:
+        self._update()
+
+    def _update(self) -> None:
+        q, qdot = self.q, self.qdot
+        self.arm_artist.update(q)
+        self.arrows.update(q, qdot)
+        J = self.arm.jacobian(q)
+        v = J @ qdot
+        parts = "<br>".join(
+            f"<span style='color:{JOINT_COLORS[i % len(JOINT_COLORS)]}'>■</span> joint {i + 1}: "
+            f"J[:, {i + 1}] θ̇{i + 1} = ({_f(J[0, i] * qdot[i])}, {_f(J[1, i] * qdot[i])})"
+            for i in range(self.arm.n))
+        self.readout.value = (
+            "<div style='font-family:monospace;font-size:14px;line-height:1.5'>"
+            f"tip velocity ẋ = J θ̇ = ({_f(v[0])}, {_f(v[1])})<br>speed |ẋ| = {_f(np.hypot(*v))}<br>"
+            f"{parts}</div>")
+        self.redraw()
+
+
+def _f(x: float) -> str:
+    """Three decimals, never "-0.000"."""
+    return f"{round(float(x), 3) + 0.0:.3f}"
