@@ -127,7 +127,7 @@ class VelocityExplorer(Explorer):
     """
 
     def __init__(self, arm: PlanarArm, q0: ArrayLike | None = None, qdot0: ArrayLike | None = None, *,
-                 time_scale: float = 0.5, rate_limit: float = 1.0,
+                 time_scale: float = 1.0, rate_limit: float = 1.0,
                  figsize: tuple[float, float] = (5.0, 5.0)) -> None:
         if not isinstance(arm, PlanarArm):
             raise ValueError(f"arm must be a PlanarArm, got {arm!r}")
