@@ -286,6 +286,11 @@ def ellipse_points(J: ArrayLike, center: ArrayLike = (0.0, 0.0), *, scale: float
 
 
 # ---------------------------------------------------------------------------- inverses
+def _ratio_text(ratio: float) -> str:
+    """σ_min/σ_max for a message: round-off-sized ratios as a bound, so messages are reproducible."""
+    return "< 1e-14" if ratio < 1e-14 else f"= {ratio:.1e}"
+
+
 def _require_full_rank(A: np.ndarray, rtol: float, formula: str) -> None:
     s = np.linalg.svd(A, compute_uv=False)
     bad = s[..., -1] <= rtol * s[..., 0]
@@ -297,7 +302,7 @@ def _require_full_rank(A: np.ndarray, rtol: float, formula: str) -> None:
         rank = int(np.sum(s_bad > rtol * s_bad[0]))
         raise ValueError(
             f"A is rank-deficient{where}: rank {rank} < {min(A.shape[-2:])} "
-            f"(σ_min/σ_max = {ratio:.1e} <= rtol = {rtol:g}), so {formula} does not exist; "
+            f"(σ_min/σ_max {_ratio_text(ratio)}, at most rtol = {rtol:g}), so {formula} does not exist; "
             "use the SVD pseudoinverse (pseudoinverse, np.linalg.pinv) or damped least squares")
 
 
@@ -331,7 +336,7 @@ def left_inverse(A: ArrayLike, *, rtol: float = SINGULAR_RTOL) -> np.ndarray:
     >>> left_inverse([[1.0, 2.0], [2.0, 4.0], [3.0, 6.0]])  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: A is rank-deficient: rank 1 < 2 (σ_min/σ_max = ... <= rtol = 1e-08), so the left inverse (AᵀA)⁻¹Aᵀ does not exist; use the SVD pseudoinverse (pseudoinverse, np.linalg.pinv) or damped least squares
+    ValueError: A is rank-deficient: rank 1 < 2 (σ_min/σ_max ..., at most rtol = 1e-08), so the left inverse (AᵀA)⁻¹Aᵀ does not exist; use the SVD pseudoinverse (pseudoinverse, np.linalg.pinv) or damped least squares
     """
     A = _matrices(A, "A")
     rtol = positive_float(rtol, "rtol", allow_zero=True)
@@ -379,7 +384,7 @@ def right_inverse(A: ArrayLike, *, rtol: float = SINGULAR_RTOL) -> np.ndarray:
     >>> right_inverse(PlanarArm([2.0, 1.0, 1.0]).jacobian([0.0, 0.0, 0.0]))  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: A is rank-deficient: rank 1 < 2 (σ_min/σ_max = ... <= rtol = 1e-08), so the right inverse Aᵀ(AAᵀ)⁻¹ does not exist; use the SVD pseudoinverse (pseudoinverse, np.linalg.pinv) or damped least squares
+    ValueError: A is rank-deficient: rank 1 < 2 (σ_min/σ_max ..., at most rtol = 1e-08), so the right inverse Aᵀ(AAᵀ)⁻¹ does not exist; use the SVD pseudoinverse (pseudoinverse, np.linalg.pinv) or damped least squares
     """
     A = _matrices(A, "A")
     rtol = positive_float(rtol, "rtol", allow_zero=True)
