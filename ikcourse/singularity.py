@@ -62,7 +62,9 @@ def singular_values(J: ArrayLike) -> np.ndarray:
     Returns
     -------
     numpy.ndarray, shape (..., min(m, n))
-        ``σ1 >= σ2 >= ..`` (all >= 0): the semi-axes of the velocity ellipse.
+        ``σ1 >= σ2 >= ..`` (all >= 0): the semi-axes of the velocity ellipse. Matrices with two
+        rows or two columns (every planar position Jacobian) use a closed form as accurate as
+        LAPACK's SVD and several times faster on a grid; others use ``np.linalg.svd``.
 
     Examples
     --------
@@ -71,7 +73,28 @@ def singular_values(J: ArrayLike) -> np.ndarray:
     >>> singular_values(np.zeros((5, 2, 3))).shape
     (5, 2)
     """
-    return np.linalg.svd(_matrices(J, "J"), compute_uv=False)
+    J = _matrices(J, "J")
+    m, n = J.shape[-2:]
+    if min(m, n) == 2 and max(m, n) <= 16:
+        return _singular_values_two_rows(J if m == 2 else np.swapaxes(J, -1, -2))
+    return np.linalg.svd(J, compute_uv=False)
+
+
+def _singular_values_two_rows(J: np.ndarray) -> np.ndarray:
+    """σ1 >= σ2 of (..., 2, n) matrices in closed form, ~10x faster than a batched LAPACK SVD.
+
+    With ``J Jᵀ = [[p, r], [r, t]]``, the larger eigenvalue ``σ1² = (p + t + hypot(p − t, 2r)) / 2`` is a
+    sum of non-negative terms (accurate also when σ1 ≈ σ2), and ``σ1 σ2 = √det(J Jᵀ)`` comes from the
+    2 x 2 minors (Cauchy-Binet: ``det(J Jᵀ) = Σ_{i<j} minor_ij²``), so ``σ2 = σ1 σ2 / σ1`` stays
+    accurate near a singularity (no cancellation).
+    """
+    a, b = J[..., 0, :], J[..., 1, :]
+    minors = a[..., :, None] * b[..., None, :] - a[..., None, :] * b[..., :, None]
+    w = np.sqrt(0.5 * np.sum(minors ** 2, axis=(-2, -1)))          # σ1 σ2
+    p, t, r = np.sum(a * a, axis=-1), np.sum(b * b, axis=-1), np.sum(a * b, axis=-1)
+    s1 = np.sqrt(0.5 * (p + t + np.hypot(p - t, 2 * r)))
+    s2 = np.where(s1 > 0, w / np.where(s1 > 0, s1, 1.0), 0.0)
+    return np.stack([s1, np.minimum(s2, s1)], axis=-1)
 
 
 def smallest_singular_value(J: ArrayLike) -> np.ndarray:

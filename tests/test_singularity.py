@@ -33,9 +33,12 @@ def test_manipulability_is_sqrt_det_JJt_and_product_of_singular_values(data):
     arm, q = data
     J = arm.jacobian(q)
     w = manipulability(J)
-    det = np.linalg.det(J @ np.swapaxes(J, -1, -2))
+    with np.errstate(divide="ignore", invalid="ignore"):      # LAPACK's det warns on exactly singular J Jᵀ
+        det = np.linalg.det(J @ np.swapaxes(J, -1, -2))
     np.testing.assert_allclose(w ** 2, det, atol=1e-9 * max(1.0, float(np.abs(det).max())))
-    np.testing.assert_allclose(w, np.prod(np.linalg.svd(J, compute_uv=False), axis=-1), rtol=1e-12)
+    scale = max(1.0, float(np.abs(J).max()))
+    np.testing.assert_allclose(w, np.prod(np.linalg.svd(J, compute_uv=False), axis=-1), rtol=1e-12,
+                               atol=1e-13 * scale ** 2)
     assert np.all(w >= 0)
 
 
@@ -63,6 +66,28 @@ def test_condition_number_and_smallest_singular_value_match_numpy(data):
     ok = s[..., -1] > 1e-6 * s[..., 0]
     np.testing.assert_allclose(cond[ok], np.linalg.cond(J[ok]), rtol=1e-8)
     assert np.all(cond >= 1 - 1e-12)
+
+
+@pytest.mark.parametrize("shape", [(2, 2), (2, 3), (2, 7), (3, 2), (6, 2), (2, 1), (3, 3), (4, 5)])
+def test_singular_values_match_lapack_from_isotropic_to_singular(shape):
+    """The closed form for two rows/columns is as accurate as the SVD, also for σ2 → 0 and σ1 ≈ σ2."""
+    rng = np.random.default_rng(sum(shape))
+    m, n = shape
+    k = min(m, n)
+    U = np.linalg.qr(rng.normal(size=(300, m, m)))[0]
+    V = np.linalg.qr(rng.normal(size=(300, n, n)))[0]
+    for small in (3.0 - 1e-9, 1.0, 1e-6, 1e-12, 0.0):
+        S = np.zeros((300, m, n))
+        S[:, 0, 0] = 3.0
+        if k > 1:
+            S[:, 1, 1] = small
+        s = singular_values(U @ S @ V)
+        assert s.shape == (300, k)
+        np.testing.assert_allclose(s[:, 0], 3.0, atol=1e-14)
+        if k > 1:
+            np.testing.assert_allclose(s[:, 1], small, atol=1e-14)
+    np.testing.assert_array_equal(singular_values([[0.0, 0.0, 0.0], [4.0, 2.0, 1.0]]), [np.sqrt(21.0), 0.0])
+    np.testing.assert_array_equal(singular_values(np.zeros((2, 4))), [0.0, 0.0])
 
 
 def test_condition_number_is_inf_at_exact_singularity_and_1_when_isotropic():

@@ -31,7 +31,7 @@ def test_sliders_move_arm_and_ellipse_in_place_and_it_collapses_when_straight():
         widths.append(_extent(ex, along()))
         s2 = velocity_ellipse(arm.jacobian(ex.q)).axes[1]
         minor_len = np.linalg.norm(np.diff(minor.get_xydata(), axis=0))
-        assert minor_len == pytest.approx(0.3 * s2, abs=1e-12)
+        assert minor_len == pytest.approx(2 * 0.3 * s2, abs=1e-12)        # the full minor axis
     assert all(a > b for a, b in zip(widths, widths[1:]))     # shrinks monotonically
     assert widths[-1] < 1e-12                                  # a line: no velocity along the arm
     assert "singular</b>" in ex.readout.value and "condition number = ∞" in ex.readout.value

@@ -43,7 +43,7 @@ class EllipseExplorer(Explorer):
     ellipse : matplotlib.patches.Polygon
         The velocity ellipse (its vertices move, the patch is never rebuilt).
     major, minor : matplotlib.lines.Line2D
-        The two semi-axes ``σ1 u1`` and ``σ2 u2``.
+        The two axes of the ellipse, ``tip ± scale · σi ui``.
 
     Examples
     --------
@@ -76,7 +76,7 @@ class EllipseExplorer(Explorer):
                                edgecolor=COLORS["arm_alt"], lw=2, zorder=6)
         ax.add_patch(self.ellipse)
         (self.major,) = ax.plot([], [], "-", color=COLORS["arm_alt"], lw=2, zorder=7)
-        (self.minor,) = ax.plot([], [], "-", color=COLORS["ok"], lw=2, zorder=7)
+        (self.minor,) = ax.plot([], [], "-", color=COLORS["ok"], lw=3, zorder=7)
         self.sliders = [angle_slider(f"θ{i + 1}", np.degrees(v)) for i, v in enumerate(q0)]
         self.readout = widgets.HTML(layout=widgets.Layout(width="320px"))
         for s in self.sliders:
@@ -122,8 +122,8 @@ class EllipseExplorer(Explorer):
         self.ellipse.set_xy(ellipse_points(J, tip, scale=self.scale))
         e = velocity_ellipse(J)
         for line, k in ((self.major, 0), (self.minor, 1)):
-            end = tip + self.scale * e.axes[k] * e.directions[:, k]
-            line.set_data([tip[0], end[0]], [tip[1], end[1]])
+            half = self.scale * e.axes[k] * e.directions[:, k]
+            line.set_data([tip[0] - half[0], tip[0] + half[0]], [tip[1] - half[1], tip[1] + half[1]])
         singular = bool(is_singular(J, rtol=self.rtol))
         cond = float(condition_number(J))
         # at a singularity (by the module's tolerance) σ2 is round-off: show ∞, not 1e16
