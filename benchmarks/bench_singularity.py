@@ -7,9 +7,9 @@ are noisy; ratios vary less than absolute numbers).
 
 * Measures: manipulability, condition number and σ_min of the 2-link arm on a 500 x 500 grid,
   one vectorized call each (Jacobians included), against a Python loop of ``np.linalg.svd`` per
-  configuration (timed on 5 000 configurations and scaled to the grid). Goal: each call ≤ 0.3 s.
+  configuration (timed on 5 000 configurations and scaled to the grid).
 * Explorer: one slider move of :class:`ikcourse.widgets.ellipse.EllipseExplorer` (artists updated
-  in place, the figure re-rendered with Agg). Goal ≤ 30 ms.
+  in place), and the same with a full Agg re-render (the explorer does not blit).
 """
 
 from __future__ import annotations
