@@ -58,3 +58,23 @@ def test_checks_survive_garbage_and_placeholder(check):
     for g in GARBAGE:
         r = check(g)
         assert isinstance(r, CheckResult) and r.status == "incorrect", (check.__name__, g)
+
+
+def test_the_notebooks_stored_reference_solutions_pass():
+    """Run every reference solution stored in notebook 08 after its setup cell: each check says correct."""
+    from pathlib import Path
+
+    import nbformat
+
+    nb = nbformat.read(Path(__file__).resolve().parents[1] / "notebooks" / "08_trajectories.ipynb", as_version=4)
+    setup = next(c.source for c in nb.cells if c.cell_type == "code")
+    solutions = [c.metadata["ikcourse"]["solution"] for c in nb.cells
+                 if "exercise" in c.metadata.get("tags", [])]
+    assert len(solutions) == 4
+    for src in solutions:
+        ns: dict = {}
+        exec(setup, ns)
+        *body, last = src.strip().splitlines()
+        exec("\n".join(body), ns)
+        result = eval(last, ns)
+        assert isinstance(result, CheckResult) and result.correct, (src, result)
