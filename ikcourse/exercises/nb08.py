@@ -19,7 +19,8 @@ from ikcourse.arm import PlanarArm
 from ikcourse.exercises import CheckResult, as_vector, run_check
 from ikcourse.geometric import two_link_ik
 from ikcourse.linearization import linearize, pendulum, stability
-from ikcourse.trajectory import cubic_coefficients, follow, line_path, polynomial_eval, sample_times, time_scaling
+from ikcourse.trajectory import (TrackingResult, cubic_coefficients, follow, line_path, polynomial_eval,
+                                 sample_times, time_scaling)
 
 #: Exercise 1: end conditions of a cubic q(t) = a0 + a1 t + a2 t² + a3 t³ (rad, s, rad/s).
 CUBIC = {"q0": 0.2, "qf": 1.0, "T": 2.0, "v0": 0.0, "vf": 0.4}
@@ -33,7 +34,7 @@ DLS_DURATION, DLS_STEPS, DLS_GAIN = 2.0, 1000, 5.0
 DLS_MAX_SPEED, DLS_MAX_ERROR = 3.0, 0.05
 
 
-def dls_run(damping: float):
+def dls_run(damping: float) -> TrackingResult:
     """Follow ``DLS_LINE`` with the DLS law and damping λ (what exercise 3 checks).
 
     Examples
