@@ -118,6 +118,40 @@ class Explorer:
         self._draw_animated()
         canvas.blit(self.figure.bbox)
 
+    # -------------------------------------------------------------- controls
+    def _update(self) -> None:
+        """Redraw from the current control values (every explorer defines it)."""
+        raise NotImplementedError
+
+    def _on_change(self, change=None) -> None:
+        self._update()
+
+    def _watch(self, *controls) -> None:
+        """Call :meth:`_update` whenever one of ``controls`` changes its value."""
+        for c in controls:
+            c.observe(self._on_change, names="value")
+
+    def _set_values(self, pairs) -> None:
+        """Set several watched controls at once, ``pairs`` of (control, value), with one redraw."""
+        for control, value in pairs:
+            control.unobserve(self._on_change, names="value")
+            control.value = float(value)
+            control.observe(self._on_change, names="value")
+        self._update()
+
+    def _layout(self, *panel, stacked: bool = False) -> None:
+        """``self.widget``: the canvas beside (or above) a column of controls.
+
+        ``panel`` items are widgets, or strings that become bold headings.
+        """
+        items = [widgets.HTML(f"<b>{p}</b>") if isinstance(p, str) else p for p in panel]
+        controls = widgets.VBox(items)
+        if stacked:
+            self.widget = widgets.VBox([self.figure.canvas, controls])
+        else:
+            self.widget = widgets.HBox([self.figure.canvas, controls],
+                                       layout=widgets.Layout(align_items="center"))
+
     def _repr_mimebundle_(self, **kwargs):
         return self.widget._repr_mimebundle_(**kwargs)
 

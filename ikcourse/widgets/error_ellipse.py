@@ -195,13 +195,10 @@ class ErrorEllipseExplorer(Explorer):
         self.sigma_slider = widgets.FloatSlider(
             value=sigma_deg, min=0.1, max=10.0, step=0.1, description="σ (deg)", readout_format=".1f",
             continuous_update=True, style={"description_width": "4em"}, layout=widgets.Layout(width="320px"))
-        for s in self.angle_sliders + [self.sigma_slider]:
-            s.observe(self._on_change, names="value")
+        self._watch(*self.angle_sliders, self.sigma_slider)
         self.readout = widgets.HTML(layout=widgets.Layout(width="330px"))
-        controls = widgets.VBox([widgets.HTML("<b>Joint angles (degrees)</b>"), *self.angle_sliders,
-                                 widgets.HTML("<b>Encoder noise, every joint</b>"), self.sigma_slider,
-                                 self.readout])
-        self.widget = widgets.VBox([self.figure.canvas, controls])
+        self._layout("Joint angles (degrees)", *self.angle_sliders,
+                     "Encoder noise, every joint", self.sigma_slider, self.readout, stacked=True)
         self._update()
 
     @property
@@ -212,14 +209,7 @@ class ErrorEllipseExplorer(Explorer):
     def set_q(self, q: ArrayLike) -> None:
         """Move every angle slider at once to ``q`` (radians); one redraw."""
         q = as_float_array(q, "q", last_dim=self.arm.n)
-        for s, v in zip(self.angle_sliders, np.degrees(q)):
-            s.unobserve(self._on_change, names="value")
-            s.value = float(v)
-            s.observe(self._on_change, names="value")
-        self._update()
-
-    def _on_change(self, change=None) -> None:
-        self._update()
+        self._set_values(zip(self.angle_sliders, np.degrees(q)))
 
     def _update(self) -> None:
         q = self.q

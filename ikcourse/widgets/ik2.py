@@ -89,13 +89,9 @@ class TwoLinkIKExplorer(Explorer):
                                 style={"description_width": "2em"}, layout=widgets.Layout(width="320px"))
             for name, v in zip(("x", "y"), target)]
         self.readout = widgets.HTML(layout=widgets.Layout(width="340px"))
-        for s in self.sliders:
-            s.observe(self._on_change, names="value")
+        self._watch(*self.sliders)
         self._cid = self.figure.canvas.mpl_connect("button_press_event", self._on_click)
-        controls = widgets.VBox([widgets.HTML("<b>Target (x, y)</b> — or click the figure"),
-                                 *self.sliders, self.readout])
-        self.widget = widgets.HBox([self.figure.canvas, controls],
-                                   layout=widgets.Layout(align_items="center"))
+        self._layout("Target (x, y) — or click the figure", *self.sliders, self.readout)
         self._update()
 
     # ------------------------------------------------------------------ state
@@ -107,14 +103,7 @@ class TwoLinkIKExplorer(Explorer):
     def set_target(self, target: ArrayLike) -> None:
         """Move the target to ``(x, y)`` (clamped to the slider range); one redraw."""
         target = as_float_array(target, "target", last_dim=2)
-        for s, v in zip(self.sliders, target.reshape(2)):
-            s.unobserve(self._on_change, names="value")
-            s.value = float(v)
-            s.observe(self._on_change, names="value")
-        self._update()
-
-    def _on_change(self, change=None) -> None:
-        self._update()
+        self._set_values(zip(self.sliders, target.reshape(2)))
 
     def _on_click(self, event) -> None:
         if event.inaxes is not self.ax or event.xdata is None:

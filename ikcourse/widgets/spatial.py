@@ -175,12 +175,8 @@ class SpatialExplorer(Explorer):
         self.animate(*self.arm_artist.artists)   # slider moves are blitted; a view rotation redraws all
         self.sliders = [angle_slider(f"θ{i + 1}", np.degrees(v)) for i, v in enumerate(q0)]
         self.readout = widgets.HTML(layout=widgets.Layout(width="340px"))
-        for s in self.sliders:
-            s.observe(self._on_change, names="value")
-        controls = widgets.VBox([widgets.HTML("<b>Joint angles (degrees)</b>"), *self.sliders,
-                                 self.readout])
-        self.widget = widgets.HBox([self.figure.canvas, controls],
-                                   layout=widgets.Layout(align_items="center"))
+        self._watch(*self.sliders)
+        self._layout("Joint angles (degrees)", *self.sliders, self.readout)
         self._update()
 
     @property
@@ -196,14 +192,7 @@ class SpatialExplorer(Explorer):
     def set_q(self, q: ArrayLike) -> None:
         """Move every slider at once to ``q`` (radians); one redraw."""
         q = as_float_array(q, "q", last_dim=self.arm.n)
-        for s, v in zip(self.sliders, np.degrees(q)):
-            s.unobserve(self._on_change, names="value")
-            s.value = float(v)
-            s.observe(self._on_change, names="value")
-        self._update()
-
-    def _on_change(self, change=None) -> None:
-        self._update()
+        self._set_values(zip(self.sliders, np.degrees(q)))
 
     def _update(self) -> None:
         q = self.q

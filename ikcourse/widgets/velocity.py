@@ -157,13 +157,10 @@ class VelocityExplorer(Explorer):
                                 description=f"θ̇{i + 1}", readout_format=".2f", continuous_update=True,
                                 style={"description_width": "3em"}, layout=widgets.Layout(width="320px"))
             for i, v in enumerate(qdot0)]
-        for s in self.angle_sliders + self.rate_sliders:
-            s.observe(self._on_change, names="value")
+        self._watch(*self.angle_sliders, *self.rate_sliders)
         self.readout = widgets.HTML(layout=widgets.Layout(width="340px"))
-        controls = widgets.VBox([widgets.HTML("<b>Joint angles (degrees)</b>"), *self.angle_sliders,
-                                 widgets.HTML("<b>Joint rates (rad/s)</b>"), *self.rate_sliders,
-                                 self.readout])
-        self.widget = widgets.HBox([self.figure.canvas, controls], layout=widgets.Layout(align_items="center"))
+        self._layout("Joint angles (degrees)", *self.angle_sliders,
+                     "Joint rates (rad/s)", *self.rate_sliders, self.readout)
         self._update()
 
     @property
@@ -190,14 +187,7 @@ class VelocityExplorer(Explorer):
         if qdot is not None:
             qdot = as_float_array(qdot, "qdot", last_dim=self.arm.n)
             pairs += list(zip(self.rate_sliders, qdot))
-        for s, v in pairs:
-            s.unobserve(self._on_change, names="value")
-            s.value = float(v)
-            s.observe(self._on_change, names="value")
-        self._update()
-
-    def _on_change(self, change=None) -> None:
-        self._update()
+        self._set_values(pairs)
 
     def _update(self) -> None:
         q, qdot = self.q, self.qdot
