@@ -1,0 +1,361 @@
+"""Tests of the methods beyond Newton, joint limits and the robust mode of solve()."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from ikcourse import PlanarArm, solve
+from ikcourse.methods import (damped_step, dls_step, lm_init, lm_step, pinv_step,
+                              transpose_step)
+from ikcourse.seeding import closed_form_candidates, random_starts, shift_into_bounds
+from ikcourse.solvers import METHODS, REASONS, as_bounds
+
+LECTURE_ARM = PlanarArm([2.0, 1.0, 1.0])
+LECTURE_Q0 = np.array([np.pi / 3, np.pi / 6, np.pi / 6])
+LECTURE_TARGET = np.array([0.5, 3.0, 2 * np.pi / 3])
+ARM2 = PlanarArm([2.0, 1.0])
+ARM7 = PlanarArm([1.0, 0.9, 0.8, 0.7, 0.6, 0.5, 0.4])
+NEW = ("transpose", "pinv", "dls", "lm")
+
+
+def random_problems(arm, task, count, seed):
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(-np.pi, np.pi, (count, arm.n))
+    return arm.fk(q) if task == "position" else arm.pose(q)
+
+
+# ---------------------------------------------------------------------------- the steps
+def test_registry_has_the_four_new_methods_none_of_them_square():
+    for name in NEW:
+        assert name in METHODS and not METHODS[name].square
+    assert METHODS["newton"].square
+
+
+def test_pinv_step_is_the_minimum_norm_least_squares_step():
+    rng = np.random.default_rng(0)
+    for m, n in [(2, 3), (2, 7), (3, 3), (3, 2)]:
+        J = rng.normal(size=(20, m, n))
+        F = rng.normal(size=(20, m))
+        h, singular = pinv_step(J, F, {}, {})
+        assert not singular.any()
+        for k in range(20):
+            ref = np.linalg.lstsq(J[k], F[k], rcond=None)[0]      # minimum-norm LS solution
+            np.testing.assert_allclose(h[k], ref, atol=1e-10)
+        if m < n:
+            # the lecture's right inverse J^T (J J^T)^-1, and J h = F exactly
+            right = np.swapaxes(J, 1, 2) @ np.linalg.inv(J @ np.swapaxes(J, 1, 2))
+            np.testing.assert_allclose(h, np.einsum("knm,km->kn", right, F), atol=1e-10)
+            np.testing.assert_allclose(np.einsum("kmn,kn->km", J, h), F, atol=1e-10)
+            # any other exact step h + z (z in the null space of J) is longer
+            z = rng.normal(size=(20, n))
+            z -= np.einsum("knm,km->kn", np.linalg.pinv(J), np.einsum("kmn,kn->km", J, z))
+            assert np.all(np.linalg.norm(h + z, axis=-1) > np.linalg.norm(h, axis=-1))
+
+
+def test_damped_step_both_forms_agree_and_respect_the_bound():
+    rng = np.random.default_rng(1)
+    for m, n in [(2, 3), (3, 3), (3, 2), (2, 7)]:
+        J = rng.normal(size=(30, m, n))
+        F = rng.normal(size=(30, m))
+        lam = rng.uniform(0.01, 1.0, 30)
+        h = damped_step(J, F, lam)
+        for k in range(30):
+            Jk = J[k]
+            a = Jk.T @ np.linalg.solve(Jk @ Jk.T + lam[k] ** 2 * np.eye(m), F[k])
+            b = np.linalg.solve(Jk.T @ Jk + lam[k] ** 2 * np.eye(n), Jk.T @ F[k])
+            np.testing.assert_allclose(h[k], a, atol=1e-10)
+            np.testing.assert_allclose(h[k], b, atol=1e-10)
+        assert np.all(np.linalg.norm(h, axis=-1) <= np.linalg.norm(F, axis=-1) / (2 * lam) + 1e-12)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.floats(-3.0, 3.0), min_size=6, max_size=6), st.floats(1e-3, 2.0),
+       st.lists(st.floats(-2.0, 2.0), min_size=2, max_size=2))
+def test_dls_joint_speed_bound_holds_even_at_a_singularity(entries, lam, F):
+    J = np.array(entries).reshape(1, 2, 3)
+    J[0, 1] = 0.37 * J[0, 0]                       # rank 1 on purpose
+    h, _ = dls_step(J, np.array([F]), {}, {"damping": lam})
+    assert np.linalg.norm(h) <= np.linalg.norm(F) / (2 * lam) * (1 + 1e-9) + 1e-15
+
+
+def test_dls_is_buss_lambda_squared_not_the_simulations_lambda():
+    J = np.array([[[1.0, 0.0], [0.0, 1.0]]])
+    F = np.array([[1.0, 0.0]])
+    h, _ = dls_step(J, F, {}, {"damping": 0.5})
+    np.testing.assert_allclose(h, [[1.0 / (1.0 + 0.25), 0.0]])    # σ/(σ² + λ²), λ² = 0.25
+
+
+def test_transpose_alpha_is_the_best_length_along_the_gradient():
+    rng = np.random.default_rng(2)
+    J = rng.normal(size=(10, 3, 3))
+    F = rng.normal(size=(10, 3))
+    h, singular = transpose_step(J, F, {}, {})
+    assert not singular.any()
+    g = np.einsum("kmn,km->kn", J, F)
+    for k in range(10):
+        alphas = np.linspace(-2, 2, 40001) * np.abs(h[k] / g[k]).max()
+        resid = np.linalg.norm(F[k] - np.outer(alphas, J[k] @ g[k]), axis=-1)
+        best = alphas[np.argmin(resid)]
+        alpha = (h[k] @ g[k]) / (g[k] @ g[k])
+        assert abs(best - alpha) <= 2e-4 * abs(alpha) + 1e-12
+        assert alpha > 0                                   # a descent step
+
+
+def test_every_new_step_flags_an_error_orthogonal_to_the_range():
+    # the lecture's home position asked to move along the arm: J^T F = 0
+    J = LECTURE_ARM.jacobian(np.zeros((1, 3)))
+    F = np.array([[1.0, 0.0]])
+    for step, opts in [(transpose_step, {}), (pinv_step, {}), (dls_step, {})]:
+        h, singular = step(J, F, {}, opts)
+        assert singular.tolist() == [True] and np.all(h == 0)
+    state = lm_init(1, {})
+    h, singular = lm_step(J, F, state, {})
+    assert singular.tolist() == [True]
+    # asked to move across the arm instead: a step exists
+    for step in (transpose_step, pinv_step, dls_step):
+        h, singular = step(J, np.array([[0.0, 1.0]]), {}, {})
+        assert not singular.any() and np.linalg.norm(h) > 0
+
+
+# ---------------------------------------------------------------------------- solving
+@pytest.mark.parametrize("method", NEW)
+def test_every_method_solves_the_lecture_example(method):
+    res = solve(LECTURE_ARM, LECTURE_TARGET, LECTURE_Q0, method=method, max_iter=2000)
+    assert res.success and res.reason == "converged" and res.method == method
+    assert np.linalg.norm(LECTURE_ARM.residual(res.q, LECTURE_TARGET)) <= 1e-12
+    assert res.history.shape == (res.iterations + 1, 3)
+
+
+@pytest.mark.parametrize("method", ["pinv", "dls", "lm"])
+@pytest.mark.parametrize("arm", [LECTURE_ARM, ARM7], ids=["3-link", "7-link"])
+def test_redundant_position_tasks(method, arm):
+    targets = random_problems(arm, "position", 300, seed=3)
+    res = solve(arm, targets, np.full(arm.n, 0.3), method=method, tol=1e-10, max_iter=100)
+    assert res.success.mean() > 0.98
+    ok = res.success
+    assert np.all(np.linalg.norm(arm.fk(res.q[ok]) - targets[ok], axis=-1) <= 1e-10)
+
+
+def test_pinv_first_step_is_the_minimum_norm_one_on_a_redundant_arm():
+    res = solve(LECTURE_ARM, [1.0, 2.5], LECTURE_Q0, method="pinv")
+    h = res.history[0] - res.history[1]
+    J = LECTURE_ARM.jacobian(LECTURE_Q0)
+    F = LECTURE_ARM.residual(LECTURE_Q0, [1.0, 2.5])
+    np.testing.assert_allclose(h, J.T @ np.linalg.solve(J @ J.T, F), atol=1e-13)
+    # orthogonal to the null space of J: no wasted joint motion
+    null = np.linalg.svd(J)[2][-1]
+    assert abs(h @ null) < 1e-12
+
+
+def test_lm_undoes_every_step_that_made_things_worse():
+    # a start far from the target with a tiny initial damping forces rejected trials
+    res = solve(ARM2, [2.14, 0.96], [-2.88, -3.04], method="lm", damping=1e-3, max_iter=200)
+    assert res.success
+    e, hist = res.errors, res.history
+    worse = [k for k in range(1, len(e) - 1) if e[k] >= e[k - 1] and e[k - 1] > res.tol]
+    assert worse, "the example should contain a rejected trial"
+    for k in worse:
+        np.testing.assert_allclose(hist[k + 1], hist[k - 1], atol=1e-12)   # moved back
+    accepted = [e[0]] + [e[k] for k in range(1, len(e)) if k not in worse and k - 1 not in worse]
+    assert np.all(np.diff(accepted) <= 1e-15)
+
+
+def test_lm_batch_equals_one_by_one():
+    targets = random_problems(LECTURE_ARM, "pose", 30, seed=4)
+    starts = np.random.default_rng(5).uniform(-np.pi, np.pi, (30, 3))
+    batch = solve(LECTURE_ARM, targets, starts, method="lm", history=True)
+    for i in range(30):
+        one = solve(LECTURE_ARM, targets[i], starts[i], method="lm")
+        assert one.reason == batch.reason[i] and one.iterations == batch.iterations[i]
+        np.testing.assert_allclose(one.q, batch.q[i], atol=1e-12)
+        np.testing.assert_allclose(one.history, batch.history[:one.iterations + 1, i], atol=1e-12)
+
+
+def test_near_the_singularity_dls_is_smooth_pinv_jumps_newton_breaks():
+    target = LECTURE_ARM.pose(np.array([0.0, 0.0, 0.0])) + [-0.05, 0.4, 0.1]
+    newton = solve(LECTURE_ARM, target, np.zeros(3))
+    assert newton.reason == "singular" and newton.iterations == 0
+    pinv = solve(LECTURE_ARM, target, np.zeros(3), method="pinv", max_iter=100)
+    dls = solve(LECTURE_ARM, target, np.zeros(3), method="dls", damping=0.2, max_iter=500)
+    jump_p = np.linalg.norm(np.diff(pinv.history, axis=0), axis=-1).max()
+    jump_d = np.linalg.norm(np.diff(dls.history, axis=0), axis=-1).max()
+    assert jump_d <= np.linalg.norm(dls.errors[0]) / (2 * 0.2) + 1e-12
+    assert jump_p > 3 * jump_d
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.sampled_from(NEW), st.lists(st.floats(0.2, 3.0), min_size=2, max_size=4),
+       st.lists(st.floats(-4.0, 4.0), min_size=3, max_size=3),
+       st.lists(st.floats(-6.0, 6.0), min_size=4, max_size=4),
+       st.sampled_from([1e-12, 1e-9, 1e-3]), st.integers(0, 30), st.booleans())
+def test_never_a_false_success_for_any_method(method, lengths, target, q0, tol, max_iter, limited):
+    arm = PlanarArm(lengths)
+    target = np.array(target[:2] if arm.n != 3 else target)
+    bounds = [[-1.0, 1.5]] * arm.n if limited else None
+    start = np.clip(q0[:arm.n], -1.0, 1.5) if limited else q0[:arm.n]
+    res = solve(arm, target, start, method=method, tol=tol, max_iter=max_iter, bounds=bounds,
+                restarts=1)
+    assert res.reason in REASONS
+    assert res.success == (res.reason == "converged")
+    assert np.linalg.norm(arm.residual(res.q, target)) == pytest.approx(res.residual, abs=1e-15)
+    if res.success:
+        assert res.residual <= tol
+    if limited:
+        assert np.all(res.q >= -1.0) and np.all(res.q <= 1.5)
+    else:
+        assert res.reason != "limits"
+
+
+# ---------------------------------------------------------------------------- joint limits
+def test_iterates_stay_inside_the_limits_and_reachable_targets_converge():
+    bounds = [[-1.0, 1.0], [0.0, 2.5]]
+    target = ARM2.fk([0.6, 1.2])
+    for method in ("newton", "pinv", "dls", "lm"):
+        res = solve(ARM2, target, [-0.9, 0.1], method=method, bounds=bounds, max_iter=300)
+        assert res.success, (method, res.message)
+        lo, hi = as_bounds(bounds, 2)
+        assert np.all(res.history >= lo) and np.all(res.history <= hi)
+
+
+def test_target_reachable_only_outside_the_limits_is_reported_as_such():
+    bounds = [[-0.5, 0.5], [-2.0, 2.0]]
+    arm = PlanarArm([1.0, 1.0])
+    # both exact solutions of (0, 1.5) need θ1 = 0.72 or 2.42 rad: outside [-0.5, 0.5]
+    q, ok = closed_form_candidates(arm, np.array([[0.0, 1.5]]), "position")
+    assert ok.all() and np.all(np.abs(q[0, :, 0]) > 0.5)
+    res = solve(arm, [0.0, 1.5], [0.1, 0.1], method="lm", bounds=bounds, restarts=5)
+    assert res.reason == "limits" and not res.success
+    assert res.attempts == 1                       # proven by the closed form: no restarts
+    assert np.all(res.q >= [-0.5, -2.0]) and np.all(res.q <= [0.5, 2.0])
+    assert res.message.startswith("limits: the joint limits block the way")
+    # without the limits it is an ordinary target
+    assert solve(arm, [0.0, 1.5], [0.1, 0.1], method="lm").success
+    # a redundant arm without closed form: every restart ends against a limit
+    arm3 = PlanarArm([1.0, 1.0, 1.0])
+    r3 = solve(arm3, [0.0, 2.5], [0.1, 0.1, 0.1], method="lm", bounds=[[-0.3, 0.3]] * 3,
+               restarts=3)
+    assert r3.reason == "limits" and r3.attempts == 4
+    assert "limits" in REASONS
+
+
+def test_limits_equal_to_the_full_circle_change_nothing_for_reachable_targets():
+    targets = random_problems(ARM2, "position", 200, seed=6)
+    free = solve(ARM2, targets, [0.3, 0.3], method="lm", tol=1e-10, restarts=4)
+    wide = solve(ARM2, targets, [0.3, 0.3], method="lm", tol=1e-10, restarts=4,
+                 bounds=[[-np.inf, np.inf]] * 2)
+    assert free.success.all() and wide.success.all()
+    np.testing.assert_allclose(free.q, wide.q, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("bounds", [[[0.0, 1.0]], [[0.0, 1.0], [1.0, 0.0]], "abc",
+                                    [[0.0, np.nan], [0.0, 1.0]], [[np.inf, 1.0], [0.0, 1.0]]])
+def test_bad_bounds_raise_value_error_naming_them(bounds):
+    with pytest.raises(ValueError, match="bounds"):
+        solve(ARM2, [1.0, 1.0], [0.5, 0.5], bounds=bounds)
+
+
+def test_start_outside_the_limits_is_refused():
+    with pytest.raises(ValueError, match="q0"):
+        solve(ARM2, [1.0, 1.0], [2.0, 0.5], bounds=[[-1.0, 1.0], [-1.0, 1.0]])
+
+
+def test_shift_into_bounds_uses_the_2pi_freedom():
+    q = np.array([[3.0, -3.0]])
+    s, inside = shift_into_bounds(q, np.array([-np.pi / 2, 2.0]), np.array([np.pi, 4.0]))
+    np.testing.assert_allclose(s, [[3.0, -3.0 + 2 * np.pi]])
+    assert inside.tolist() == [True]
+    _, out = shift_into_bounds(q, np.array([-0.5, -0.5]), np.array([0.5, 0.5]))
+    assert out.tolist() == [False]
+
+
+# ---------------------------------------------------------------------------- robust mode
+@pytest.mark.parametrize("arm, task", [(ARM2, "position"), (LECTURE_ARM, "pose"),
+                                       (LECTURE_ARM, "position"), (ARM7, "position")],
+                         ids=["2-link position", "3-link pose", "3-link position", "7-link position"])
+def test_robust_mode_solves_every_reachable_target(arm, task):
+    """The documented claim (method="lm", restarts=8) on 5000 targets per task; the
+    benchmark measures the same on 10^5."""
+    targets = random_problems(arm, task, 5000, seed=7)
+    res = solve(arm, targets, np.full(arm.n, 0.3), method="lm", tol=1e-10, restarts=8, seed=0)
+    assert res.success.all(), set(res.reason[~res.success].tolist())
+    true = np.linalg.norm(arm.residual(res.q, targets), axis=-1)
+    assert np.all(true <= 1e-10)
+    assert res.attempts.max() <= 9 and res.attempts.min() == 1
+    assert np.all(res.total_iterations >= res.iterations)
+
+
+def test_restarts_come_from_default_rng_seed_and_are_reproducible():
+    # straight start, target along the arm: J^T F = 0, no method can move
+    arm = LECTURE_ARM
+    target = [2.5, 0.0]
+    first = solve(arm, target, np.zeros(3), method="lm")
+    assert first.reason == "singular"
+    res = solve(arm, target, np.zeros(3), method="lm", restarts=3, seed=11)
+    assert res.success and res.attempts == 2
+    start = random_starts(3, 3, seed=11)[0]
+    np.testing.assert_array_equal(start, np.random.default_rng(11).random(3) * 2 * np.pi - np.pi)
+    by_hand = solve(arm, target, start, method="lm")
+    np.testing.assert_array_equal(res.q, by_hand.q)
+    np.testing.assert_array_equal(res.history, by_hand.history)
+    assert res.total_iterations == first.iterations + by_hand.iterations
+    again = solve(arm, target, np.zeros(3), method="lm", restarts=3, seed=11)
+    np.testing.assert_array_equal(again.q, res.q)
+    other = solve(arm, target, np.zeros(3), method="lm", restarts=3, seed=12)
+    assert other.success and not np.allclose(other.q, res.q)     # a different solution
+
+
+def test_closed_form_seeds_come_before_random_ones():
+    arm = ARM2
+    res = solve(arm, [2.0, 0.0], [0.0, 0.0], method="lm", restarts=3)
+    assert res.success and res.attempts == 2 and res.iterations <= 1
+    q, _ = closed_form_candidates(arm, np.array([[2.0, 0.0]]), "position")
+    assert np.min(np.linalg.norm(q[0] - res.q, axis=-1)) < 1e-9
+    no_cf = solve(arm, [2.0, 0.0], [0.0, 0.0], method="lm", restarts=3, closed_form=False)
+    assert no_cf.success and no_cf.iterations > 1
+
+
+def test_robust_batch_equals_one_by_one_and_restarts_do_not_depend_on_the_batch():
+    targets = np.array([[2.5, 0.0], [1.0, 2.0], [3.5, 0.0], [-2.0, 0.0], [9.0, 0.0]])
+    batch = solve(LECTURE_ARM, targets, np.zeros(3), method="lm", restarts=4, seed=3,
+                  history=True)
+    assert batch.reason.tolist()[-1] == "unreachable" and batch.attempts[-1] == 1
+    assert batch.attempts.max() > 1
+    for i in range(len(targets)):
+        one = solve(LECTURE_ARM, targets[i], np.zeros(3), method="lm", restarts=4, seed=3)
+        assert one.reason == batch.reason[i] and one.attempts == batch.attempts[i]
+        np.testing.assert_array_equal(one.q, batch.q[i])
+        np.testing.assert_array_equal(one.history, batch.history[:one.iterations + 1, i])
+        assert one.total_iterations == batch.total_iterations[i]
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    ({"restarts": -1}, "restarts"), ({"restarts": 1.5}, "restarts"), ({"seed": -3}, "seed"),
+    ({"seed": "x"}, "seed"), ({"closed_form": "yes"}, "closed_form"),
+    ({"method": "dls", "damping": -0.1}, "damping"), ({"method": "dls", "damping": 0.0}, "damping"),
+    ({"method": "lm", "up": 0.5}, "up"), ({"method": "pinv", "damping": 0.1}, "damping"),
+    ({"method": "transpose", "rcond": "x"}, "rcond"),
+])
+def test_bad_robust_arguments_raise_value_error_naming_them(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        solve(LECTURE_ARM, LECTURE_TARGET, LECTURE_Q0, **kwargs)
+
+
+def test_unreachable_target_with_limits_keeps_q_inside_them():
+    bounds = [[-0.5, 0.5], [-1.0, 1.0]]
+    # closest configuration (θ = (π/2, 0)) violates the limits: iterate within them instead
+    res = solve(ARM2, [0.0, 5.0], [0.1, 0.1], method="lm", bounds=bounds, restarts=3)
+    assert res.reason == "unreachable" and res.attempts == 1 and not res.success
+    assert np.all(res.q >= [-0.5, -1.0]) and np.all(res.q <= [0.5, 1.0])
+    assert res.residual > 2.0
+    # closest configuration (θ = (0.2, 0)) fits: it is used as is
+    fit = solve(ARM2, 4.0 * np.array([np.cos(0.2), np.sin(0.2)]), [0.1, 0.1], bounds=bounds)
+    assert fit.reason == "unreachable" and fit.iterations == 0
+    np.testing.assert_allclose(fit.q, [0.2, 0.0], atol=1e-12)
+    assert fit.residual == pytest.approx(1.0)
+
+
+def test_messages_of_the_new_reasons_and_methods():
+    res = solve(ARM2, [2.0, 0.0], [0.0, 0.0], method="dls")
+    assert res.reason == "singular" and "JᵀF = 0" in res.message and "no dls step" in res.message
+    assert "Newton" in solve(ARM2, [2.0, 0.0], [0.0, 0.0]).message
