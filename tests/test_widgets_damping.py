@@ -1,0 +1,105 @@
+"""The damping and self-motion explorers, driven headlessly: sliders and clicks redraw in place."""
+
+import numpy as np
+import pytest
+from matplotlib.backend_bases import MouseButton, MouseEvent
+
+from ikcourse import PlanarArm, solve
+from ikcourse.redundancy import null_direction, self_motion
+from ikcourse.widgets.damping import DampingExplorer
+from ikcourse.widgets.nullspace import NullSpaceExplorer
+
+ARM3 = PlanarArm([2.0, 1.0, 1.0])
+TARGET = np.array([3.9, 0.4, 0.1])
+
+
+def click(ex, x, y):
+    ex.figure.canvas.draw()
+    px, py = ex.ax.transData.transform((x, y))
+    ev = MouseEvent("button_press_event", ex.figure.canvas, px, py, button=MouseButton.LEFT)
+    ex.figure.canvas.callbacks.process("button_press_event", ev)
+
+
+def test_lambda_slider_resolves_and_redraws_in_place():
+    ex = DampingExplorer(ARM3, TARGET, damping=0.3)
+    lines = list(ex.ax.lines) + list(ex.ax_e.lines)
+    path_before = ex.path.get_xydata().copy()
+    ex.slider.value = 0.02
+    assert list(ex.ax.lines) + list(ex.ax_e.lines) == lines        # same artists, new data
+    ref = solve(ARM3, TARGET, np.zeros(3), method="dls", damping=ex.damping, tol=1e-10, max_iter=60)
+    np.testing.assert_allclose(ex.path.get_xydata(), ARM3.fk(ref.history), atol=1e-12)
+    np.testing.assert_allclose(ex.curve.get_ydata(), np.maximum(ref.errors, 1e-14), atol=0)
+    assert not np.array_equal(path_before, ex.path.get_xydata())
+    np.testing.assert_allclose(ex.final_arm.tip.get_xydata()[0], ARM3.fk(ref.q), atol=1e-12)
+    assert f"λ = {ex.damping:.3g}" in ex.readout.value and ref.reason in ex.readout.value
+    assert ex.bound_line.get_ydata()[0] == pytest.approx(ref.errors[0] / (2 * ex.damping))
+    ex.figure.canvas.draw()
+
+
+def test_the_bound_holds_for_every_lambda_and_pinv_jumps():
+    ex = DampingExplorer(ARM3, TARGET)
+    pinv_steps = np.linalg.norm(np.diff(ex.pinv.history, axis=0), axis=-1)
+    for lam in (0.001, 0.01, 0.1, 0.3, 1.0, 3.0):
+        ex.slider.value = lam
+        assert ex.max_step <= ex.bound * (1 + 1e-12)
+    ex.slider.value = 0.3
+    assert pinv_steps.max() > 10 * ex.max_step
+    np.testing.assert_allclose(ex.pinv_path.get_xydata(), ARM3.fk(ex.pinv.history), atol=1e-12)
+
+
+def test_click_moves_the_target_and_keeps_the_tool_angle():
+    ex = DampingExplorer(ARM3, TARGET)
+    click(ex, 1.0, 2.5)
+    np.testing.assert_allclose(ex.target, [1.0, 2.5, 0.1], atol=1e-9)
+    np.testing.assert_allclose(ex.target_marker.get_xydata()[0], [1.0, 2.5], atol=1e-9)
+    assert ex.result.success
+    np.testing.assert_allclose(ARM3.pose(ex.result.q), [1.0, 2.5, 0.1], atol=1e-9)
+    ev = MouseEvent("button_press_event", ex.figure.canvas, 1, 1, button=MouseButton.LEFT)
+    ex.figure.canvas.callbacks.process("button_press_event", ev)   # outside the axes
+    np.testing.assert_allclose(ex.target, [1.0, 2.5, 0.1], atol=1e-9)
+
+
+def test_damping_explorer_position_task_and_bad_input():
+    ex = DampingExplorer(PlanarArm([2.0, 1.0]), [2.9, 0.3], damping=0.1)
+    assert ex.result.history.shape[1] == 2
+    assert "application/vnd.jupyter.widget-view+json" in ex._repr_mimebundle_()
+    with pytest.raises(ValueError, match="arm"):
+        DampingExplorer([1.0, 1.0], [1.0, 1.0])
+    with pytest.raises(ValueError, match="target"):
+        DampingExplorer(ARM3, [np.nan, 1.0, 0.0])
+    with pytest.raises(ValueError, match="damping"):
+        DampingExplorer(ARM3, TARGET, damping=0.0)
+
+
+def test_self_motion_keeps_the_tip_and_moves_the_elbow():
+    q = np.array([0.3, 0.6, 0.9])
+    path = self_motion(ARM3, q, length=2.0, steps=100)
+    np.testing.assert_array_equal(path[100], q)
+    assert np.abs(ARM3.fk(path) - ARM3.fk(q)).max() < 1e-9
+    elbows = ARM3.joint_positions(path)[:, 1]
+    assert np.ptp(elbows[:, 0]) > 0.5 or np.ptp(elbows[:, 1]) > 0.5
+    # consecutive samples are close: a continuous path, roughly 0.02 rad apart
+    gaps = np.linalg.norm(np.diff(path, axis=0), axis=-1)
+    assert gaps.max() < 0.03 and gaps.min() > 0.01
+    # the direction really is the null space, checked against the SVD
+    v = null_direction(ARM3.jacobian(q))
+    sv = np.linalg.svd(ARM3.jacobian(q))[2][-1]
+    assert abs(abs(v @ sv) - 1) < 1e-12
+
+
+def test_null_space_explorer_slider_moves_the_arm_not_the_tip():
+    ex = NullSpaceExplorer(ARM3, [0.3, 0.6, 0.9], length=1.5, steps=60)
+    tip0 = ex.arm_artist.tip.get_xydata()[0].copy()
+    elbow0 = ex.arm_artist.links.get_xydata()[1].copy()
+    ex.figure.canvas.draw()
+    for s in (-1.5, -0.4, 0.7, 1.5):
+        ex.slider.value = s
+        i = int(round((s + 1.5) / 1.5 * 60))
+        np.testing.assert_allclose(ex.q, ex.path[i])
+        np.testing.assert_allclose(ex.arm_artist.tip.get_xydata()[0], tip0, atol=1e-9)
+        assert ex.tip_error < 1e-9 and "< 1e-9" in ex.readout.value
+    assert np.linalg.norm(ex.arm_artist.links.get_xydata()[1] - elbow0) > 0.3
+    with pytest.raises(ValueError, match="arm"):
+        NullSpaceExplorer(PlanarArm([1.0, 1.0]), [0.1, 0.2])
+    with pytest.raises(ValueError, match="q"):
+        NullSpaceExplorer(ARM3, [0.1, 0.2])
