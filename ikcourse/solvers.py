@@ -146,7 +146,7 @@ class IKResult:
 
 def _message(reason: str, iterations: int, residual: float, reached: np.ndarray,
              method: str = "newton") -> str:
-    point = "(" + ", ".join(f"{v:.4f}" for v in reached) + ")"
+    point = "(" + ", ".join(f"{v if abs(v) >= 5e-5 else 0.0:.4f}" for v in reached) + ")"  # no -0.0000
     if reason == "converged":
         return f"converged in {int(iterations)} iterations, residual {residual:.1e}"
     if reason == "unreachable":
