@@ -103,3 +103,16 @@ def test_null_space_explorer_slider_moves_the_arm_not_the_tip():
         NullSpaceExplorer(PlanarArm([1.0, 1.0]), [0.1, 0.2])
     with pytest.raises(ValueError, match="q"):
         NullSpaceExplorer(ARM3, [0.1, 0.2])
+
+
+def test_timing_panel_measures_only_on_click():
+    from ikcourse.widgets.damping import solve_timing_panel
+
+    targets = ARM3.pose(np.random.default_rng(0).uniform(-np.pi, np.pi, (50, 3)))
+    panel = solve_timing_panel(ARM3, targets, np.full(3, 0.3), ["newton", "dls", "lm"], tol=1e-10)
+    button, table = panel.children
+    assert "µs" not in table.value and "not stored" in table.value
+    button.click()
+    for name in ("newton", "dls", "lm"):
+        assert f"<td>{name}</td>" in table.value
+    assert table.value.count("µs") == 3 and "50 batched" in table.value

@@ -35,7 +35,7 @@ MAX_ERROR = 1.0
 
 
 def _fmt(v) -> str:
-    return "(" + ", ".join(f"{x:.4f}" for x in np.asarray(v, dtype=float).reshape(-1)) + ")"
+    return "(" + ", ".join(f"{x if abs(x) >= 5e-5 else 0.0:.4f}" for x in np.asarray(v, dtype=float).reshape(-1)) + ")"
 
 
 def check_simulation_lambda(answer) -> CheckResult:

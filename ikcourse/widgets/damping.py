@@ -173,3 +173,59 @@ class DampingExplorer(Explorer):
             f"pinv: {self.pinv.reason} after {self.pinv.iterations}, largest step {pinv_max:.3g} rad"
             "</div>")
         self.redraw()
+
+
+def solve_timing_panel(arm, targets: ArrayLike, q0: ArrayLike, methods, **solve_kwargs
+                       ) -> widgets.VBox:
+    """A button that times ``solve`` per method on a batch of targets, on demand.
+
+    Nothing is measured until the button is pressed, so no timing ever lands in a stored
+    notebook output (timings vary from machine to machine and run to run); the table shows
+    µs per target of one batched ``solve`` call for each method.
+
+    Parameters
+    ----------
+    arm, targets, q0
+        As for :func:`ikcourse.solvers.solve` (targets is a batch).
+    methods : sequence of str
+    **solve_kwargs
+        Passed to every ``solve`` call (e.g. ``tol``, ``max_iter``).
+
+    Returns
+    -------
+    ipywidgets.VBox
+        ``children[0]`` the button, ``children[1]`` the HTML table.
+
+    Examples
+    --------
+    >>> from ikcourse import PlanarArm
+    >>> panel = solve_timing_panel(PlanarArm([1.0, 1.0]), [[1.0, 1.0], [0.5, 1.2]], [0.3, 0.3],
+    ...                            ["newton", "lm"])
+    >>> button, table = panel.children
+    >>> "Press" in table.value
+    True
+    >>> button.click(); "µs" in table.value and "lm" in table.value
+    True
+    """
+    from time import perf_counter
+
+    targets = np.asarray(targets, dtype=float)
+    count = int(np.prod(targets.shape[:-1]))
+    names = [str(m) for m in methods]
+    button = widgets.Button(description="measure timings", icon="clock-o",
+                            layout=widgets.Layout(width="180px"))
+    table = widgets.HTML("<i>Press the button: timings depend on the machine and vary from run "
+                         "to run, so they are not stored in the notebook.</i>")
+
+    def measure(_=None) -> None:
+        rows = []
+        for name in names:
+            t0 = perf_counter()
+            solve(arm, targets, q0, method=name, **solve_kwargs)
+            us = (perf_counter() - t0) / count * 1e6
+            rows.append(f"<tr><td>{name}</td><td style='text-align:right'>{us:.1f} µs</td></tr>")
+        table.value = ("<table style='font-family:monospace'><tr><th>method</th>"
+                       f"<th>per target ({count} batched)</th></tr>" + "".join(rows) + "</table>")
+
+    button.on_click(measure)
+    return widgets.VBox([button, table])
