@@ -1,0 +1,131 @@
+"""The click-to-target Newton explorer, driven headlessly with synthetic mouse events."""
+
+import numpy as np
+import pytest
+from matplotlib.backend_bases import MouseButton, MouseEvent
+
+from ikcourse import PlanarArm, solve
+from ikcourse.widgets.newton import NewtonExplorer
+
+
+def click(explorer, ax, x, y):
+    fig = explorer.figure
+    fig.canvas.draw()
+    px, py = ax.transData.transform((x, y))
+    event = MouseEvent("button_press_event", fig.canvas, px, py, button=MouseButton.LEFT)
+    fig.canvas.callbacks.process("button_press_event", event)
+
+
+def test_click_runs_newton_from_the_current_configuration():
+    arm = PlanarArm([2.0, 1.0])
+    ex = NewtonExplorer(arm)
+    start = ex.q.copy()
+    n_lines = len(ex.ax.lines) + len(ex.ax_err.lines)
+    click(ex, ex.ax, -1.0, 2.2)
+    res = ex.result
+    assert res is not None and res.success
+    # the click's data coordinates became the target (to pixel precision)
+    np.testing.assert_allclose(ex.target_marker.get_xydata()[0], [-1.0, 2.2], atol=0.02)
+    np.testing.assert_allclose(arm.fk(res.q), ex.target_marker.get_xydata()[0], atol=1e-12)
+    # the same answer as solve from the configuration before the click
+    expected = solve(arm, ex.target_marker.get_xydata()[0], start, max_iter=ex.max_iter)
+    np.testing.assert_allclose(res.history, expected.history, atol=1e-13)
+    # the arm is drawn at the final iterate, the tip path has one point per iterate
+    assert ex.step.value == ex.step.max == res.iterations
+    np.testing.assert_allclose(ex.arm_artist.links.get_xydata(), arm.joint_positions(res.q), atol=1e-12)
+    assert ex.path.get_xydata().shape == (res.iterations + 1, 2)
+    # the convergence plot: one point per iterate, ‖F‖ on the y axis (log), decreasing at the end
+    k, e = ex.error_line.get_xydata().T
+    assert k.tolist() == list(range(res.iterations + 1))
+    np.testing.assert_allclose(e, np.maximum(res.errors, 1e-17))
+    assert ex.ax_err.get_yscale() == "log" and e[-1] < 1e-12 < e[0]
+    assert "converged in" in ex.readout.value
+    assert len(ex.ax.lines) + len(ex.ax_err.lines) == n_lines      # artists updated in place
+    assert ex.play.playing and ex.play.max == res.iterations
+
+
+def test_step_slider_walks_through_the_iterates():
+    arm = PlanarArm([2.0, 1.0])
+    ex = NewtonExplorer(arm)
+    res = ex.solve_to((1.5, 1.5))
+    for k in (0, 2, res.iterations):
+        ex.step.value = k
+        np.testing.assert_allclose(ex.arm_artist.tip.get_xydata()[0], arm.fk(res.history[k]), atol=1e-12)
+        np.testing.assert_allclose(ex.error_now.get_xydata()[0], [k, max(res.errors[k], 1e-17)])
+        assert f"iterate k = {k}:" in ex.readout.value
+    ex.play.value = 1                                   # the play button is linked to the slider
+    assert ex.step.value == 1
+    np.testing.assert_allclose(ex.tip, arm.fk(res.history[1]), atol=1e-12)
+
+
+def test_next_click_starts_where_the_last_one_ended():
+    arm = PlanarArm([2.0, 1.0])
+    ex = NewtonExplorer(arm)
+    first = ex.solve_to((1.5, 1.5))
+    click(ex, ex.ax, 0.5, -2.0)
+    np.testing.assert_array_equal(ex.result.history[0], first.q)
+
+
+def test_unreachable_click_says_so_and_shows_the_closest_point():
+    arm = PlanarArm([2.0, 1.0])
+    ex = NewtonExplorer(arm)
+    click(ex, ex.ax, 0.3, 0.2)                           # inside the hole r < 1
+    res = ex.result
+    assert res.reason == "unreachable" and not res.success
+    closest = ex.closest_marker.get_xydata()[0]
+    np.testing.assert_allclose(np.hypot(*closest), 1.0, atol=1e-12)       # on the inner circle
+    direction = ex.target_marker.get_xydata()[0]
+    np.testing.assert_allclose(closest, direction / np.hypot(*direction), atol=1e-12)
+    np.testing.assert_allclose(ex.tip, closest, atol=1e-12)
+    assert "unreachable" in ex.readout.value and "Closest reachable point" in ex.readout.value
+    # a reachable click afterwards clears the marker
+    ex.solve_to((1.5, 1.5))
+    assert ex.closest_marker.get_xydata().size == 0
+
+
+def test_clicks_outside_the_workspace_axes_are_ignored():
+    ex = NewtonExplorer(PlanarArm([2.0, 1.0]))
+    click(ex, ex.ax_err, 3.0, 1e-5)
+    assert ex.result is None and "Click anywhere" in ex.readout.value
+
+
+def test_singular_start_is_reported_in_the_readout():
+    arm = PlanarArm([2.0, 1.0])
+    ex = NewtonExplorer(arm, q0=[0.3, 0.0])               # elbow straight: J singular
+    res = ex.solve_to((1.0, 2.0))
+    assert res.reason == "singular"
+    assert "singular" in ex.readout.value and "converged" not in ex.readout.value
+
+
+def test_three_link_arm_uses_the_pose_task():
+    arm = PlanarArm([2.0, 1.0, 1.0])
+    ex = NewtonExplorer(arm, phi=2 * np.pi / 3)
+    res = ex.solve_to((0.5, 3.0))
+    assert res.success
+    np.testing.assert_allclose(arm.pose(res.q)[:2], [0.5, 3.0], atol=1e-12)
+    assert np.isclose(np.cos(arm.pose(res.q)[2] - 2 * np.pi / 3), 1.0)
+
+
+def test_moves_are_blitted_after_the_first_full_draw():
+    ex = NewtonExplorer(PlanarArm([2.0, 1.0]))
+    ex.solve_to((1.5, 1.5))
+    canvas = ex.figure.canvas
+    draws = []
+    canvas.mpl_connect("draw_event", lambda event: draws.append(event))
+    canvas.draw()
+    before = np.asarray(canvas.buffer_rgba()).copy()
+    ex.step.value = 0
+    assert len(draws) == 1 and not np.array_equal(before, np.asarray(canvas.buffer_rgba()))
+
+
+def test_bad_arguments():
+    with pytest.raises(ValueError, match="arm"):
+        NewtonExplorer([1.0, 1.0])
+    with pytest.raises(ValueError, match="arm"):
+        NewtonExplorer(PlanarArm([1.0, 1.0, 1.0, 1.0]))
+    with pytest.raises(ValueError, match="q0"):
+        NewtonExplorer(PlanarArm([1.0, 1.0]), q0=[0.0])
+    with pytest.raises(ValueError, match="max_iter"):
+        NewtonExplorer(PlanarArm([1.0, 1.0]), max_iter=0)
+    with pytest.raises(ValueError, match="xy"):
+        NewtonExplorer(PlanarArm([1.0, 1.0])).solve_to((1.0, np.nan))
