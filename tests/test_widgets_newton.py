@@ -129,3 +129,20 @@ def test_bad_arguments():
         NewtonExplorer(PlanarArm([1.0, 1.0]), max_iter=0)
     with pytest.raises(ValueError, match="xy"):
         NewtonExplorer(PlanarArm([1.0, 1.0])).solve_to((1.0, np.nan))
+
+
+def test_timing_panel_measures_only_when_pressed():
+    from ikcourse.widgets.newton import timing_panel
+    calls = []
+    panel = timing_panel({"fast": lambda: calls.append("f"),
+                          "slow": lambda: (calls.append("s"), sum(range(20000)))},
+                         repeats=3, per={"slow": 10})
+    button, table = panel.children
+    assert calls == [] and "Press the button" in table.value
+    button.click()
+    assert calls.count("f") == 4 and calls.count("s") == 4        # warm-up + 3 repeats
+    assert "fast" in table.value and "slow" in table.value and "1.00×" in table.value
+    with pytest.raises(ValueError, match="baseline"):
+        timing_panel({"a": lambda: None}, baseline="b")
+    with pytest.raises(ValueError, match="tasks"):
+        timing_panel({})
