@@ -70,7 +70,8 @@ class IKResult:
         One of :data:`REASONS`.
     history : numpy.ndarray or None
         The iterates θ_0..θ_k, shape ``(k+1, n)``; for a batch ``(k+1,) + B + (n,)`` with
-        finished problems repeating their last value, or None when not recorded.
+        finished problems repeating their last value, or None when not recorded. An
+        unreachable target is not iterated: its history is just the closest configuration.
     errors : numpy.ndarray or None
         ‖F(θ_j)‖ for each iterate, shape ``(k+1,)`` (batch: ``(k+1,) + B``), or None.
     reached : numpy.ndarray, shape (m,) or B + (m,)
@@ -444,7 +445,7 @@ def solve(arm: Any, target: ArrayLike, q0: ArrayLike, method: str = "newton",
 
     err = np.linalg.norm(F, axis=-1)
     iterations = np.zeros(N, dtype=int)
-    reason = np.full(N, "max_iter", dtype="<U11")
+    reason = np.full(N, "max_iter", dtype="<U32")   # room for reasons a later method adds
     done = np.zeros(N, dtype=bool)
 
     # arm-specific reachability: unreachable targets are not iterated
