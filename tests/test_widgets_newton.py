@@ -104,6 +104,8 @@ def test_three_link_arm_uses_the_pose_task():
     assert res.success
     np.testing.assert_allclose(arm.pose(res.q)[:2], [0.5, 3.0], atol=1e-12)
     assert np.isclose(np.cos(arm.pose(res.q)[2] - 2 * np.pi / 3), 1.0)
+    far = ex.solve_to((3.9, 0.0))               # the wrist would be at distance > 3
+    assert far.reason == "unreachable" and "tool angle φ = 120°" in ex.readout.value
 
 
 def test_moves_are_blitted_after_the_first_full_draw():

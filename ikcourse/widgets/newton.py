@@ -192,19 +192,23 @@ class NewtonExplorer(Explorer):
         self.error_now.set_data([k], [max(res.errors[k], _FLOOR)])
         q_deg = ", ".join(f"{v:.1f}°" for v in np.degrees(res.history[k]))
         colour = COLORS["ok"] if res.success else COLORS["arm_alt"]
-        self._say(f"<span style='color:{colour}'><b>{_headline(res)}</b></span><br>"
+        self._say(f"<span style='color:{colour}'><b>{_headline(res, self._phi_text())}</b></span><br>"
                   f"iterate k = {k}: θ = ({q_deg}), ‖F‖ = {res.errors[k]:.1e}")
+
+    def _phi_text(self) -> str:
+        return "" if self.arm.n == 2 else f" with the tool angle φ = {np.degrees(self.phi):.0f}°"
 
     def _say(self, html: str) -> None:
         self.readout.value = f"<div style='font-family:monospace;font-size:13px'>{html}</div>"
 
 
-def _headline(res: IKResult) -> str:
+def _headline(res: IKResult, phi_text: str = "") -> str:
     if res.reason == "converged":
         return f"converged in {res.iterations} iterations (‖F‖ ≤ {res.tol:.0e})"
     if res.reason == "unreachable":
         x, y = res.reached[:2]
-        return (f"unreachable: outside the workspace. Closest reachable point ({x:.2f}, {y:.2f}), "
+        where = "outside the workspace" if not phi_text else f"not reachable{phi_text}"
+        return (f"unreachable: {where}. Closest reachable point ({x:.2f}, {y:.2f}), "
                 f"{res.residual:.2f} away")
     if res.reason == "singular":
         return (f"stopped: the Jacobian is singular after {res.iterations} iterations "
