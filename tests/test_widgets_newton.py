@@ -83,10 +83,32 @@ def test_unreachable_click_says_so_and_shows_the_closest_point():
     assert ex.closest_marker.get_xydata().size == 0
 
 
-def test_clicks_outside_the_workspace_axes_are_ignored():
-    ex = NewtonExplorer(PlanarArm([2.0, 1.0]))
-    click(ex, ex.ax_err, 3.0, 1e-5)
+def test_a_click_on_the_convergence_plot_shows_that_iterate():
+    arm = PlanarArm([2.0, 1.0])
+    ex = NewtonExplorer(arm)
+    click(ex, ex.ax_err, 3.0, 1e-5)                   # nothing solved yet: ignored
     assert ex.result is None and "Click anywhere" in ex.readout.value
+    res = ex.solve_to((1.5, 1.5))
+    click(ex, ex.ax_err, 1.2, 1e-5)
+    assert ex.step.value == 1 and ex.result is res    # no new solve
+    np.testing.assert_allclose(ex.tip, arm.fk(res.history[1]), atol=1e-12)
+    click(ex, ex.ax_err, 7.9, 1e-5)                   # beyond the last iterate: the last one
+    assert ex.step.value == res.iterations
+
+
+def test_a_click_where_the_browser_test_clicks_changes_the_picture():
+    """The real-browser test clicks at 62 % of the width, 38 % of the height of the canvas."""
+    ex = NewtonExplorer(PlanarArm([2.0, 1.0]))
+    ex.solve_to((-1.0, 2.2))                          # as in the notebook
+    canvas = ex.figure.canvas
+    canvas.draw()
+    before = np.asarray(canvas.buffer_rgba()).copy()
+    width, height = canvas.get_width_height()
+    event = MouseEvent("button_press_event", canvas, 0.62 * width, (1 - 0.38) * height,
+                       button=MouseButton.LEFT)
+    canvas.callbacks.process("button_press_event", event)
+    canvas.draw()
+    assert not np.array_equal(before, np.asarray(canvas.buffer_rgba()))
 
 
 def test_singular_start_is_reported_in_the_readout():

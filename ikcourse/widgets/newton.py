@@ -3,7 +3,8 @@
 Click anywhere in the workspace: :func:`ikcourse.solvers.solve` runs Newton from the arm's
 current configuration, the arm is shown at every iterate (the ``step`` slider, driven by a
 play button, walks through them) and the convergence plot shows ‖F‖ per iteration on a
-log axis. An unreachable click says so and shows the closest point the arm can reach.
+log axis; a click on the convergence plot shows the iterate nearest to it. An unreachable
+click says so and shows the closest point the arm can reach.
 """
 
 from __future__ import annotations
@@ -177,9 +178,13 @@ class NewtonExplorer(Explorer):
         return res
 
     def _on_click(self, event) -> None:
-        if event.inaxes is not self.ax or event.xdata is None:
+        if event.xdata is None:
             return
-        self.solve_to((event.xdata, event.ydata))
+        if event.inaxes is self.ax:
+            self.solve_to((event.xdata, event.ydata))
+        elif event.inaxes is self.ax_err and self.result is not None:
+            # a click on the convergence plot shows the iterate nearest to it
+            self.step.value = int(np.clip(round(event.xdata), 0, self.step.max))
 
     def _on_step(self, change=None) -> None:
         self._show_iterate(self.step.value)
