@@ -4,6 +4,8 @@ Run: ``.venv/bin/python benchmarks/bench_newton.py`` (or ``bash tools/course ben
 
 Figures are medians over repeats measured in this one run, and ratios between them, because
 these machines are noisy (2 shared cores); absolute numbers vary from run to run, ratios less.
+Each figure is printed as wall-clock time and, in brackets, the process's CPU time: when other
+jobs share the cores, the wall clock includes waiting for a core and the CPU time does not.
 
 * Batched Newton, 3-link pose task (L = 2, 1, 1), 10⁵ random reachable targets, one
   :func:`ikcourse.solve` call; starts within ±0.3 rad of a solution (a robot tracking a path)
@@ -28,14 +30,29 @@ from ikcourse import PlanarArm, solve
 from ikcourse.landscape import residual_landscape
 
 
-def median_s(fn, repeats: int) -> float:
+class Timing(float):
+    """A median wall-clock time in seconds that also carries the median CPU time (``.cpu``)."""
+
+    cpu: float
+
+    def __new__(cls, wall: float, cpu: float) -> "Timing":
+        obj = super().__new__(cls, wall)
+        obj.cpu = cpu
+        return obj
+
+    def scaled(self, factor: float) -> str:
+        return f"{self * factor:8.2f} [cpu {self.cpu * factor:8.2f}]"
+
+
+def median_s(fn, repeats: int) -> Timing:
     fn()  # warm up
-    times = []
+    wall, cpu = [], []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+        wall.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
+    return Timing(statistics.median(wall), statistics.median(cpu))
 
 
 def bench_batched(n_targets: int = 100_000, n_loop: int = 2_000, repeats: int = 5) -> dict:
@@ -49,31 +66,32 @@ def bench_batched(n_targets: int = 100_000, n_loop: int = 2_000, repeats: int = 
     for name, starts in (("near", near), ("lecture start", lecture)):
         res = solve(arm, targets, starts)
         t = median_s(lambda: solve(arm, targets, starts), repeats)
-        out[name] = dict(us=1e6 * t / n_targets, success=float(res.success.mean()),
+        out[name] = dict(t=t, us=1e6 * t / n_targets, success=float(res.success.mean()),
                          median_iter=float(np.median(res.iterations[res.success])))
 
     def loop():
         for i in range(n_loop):
             solve(arm, targets[i], near[i])
 
-    out["loop"] = 1e6 * median_s(loop, max(1, repeats // 2)) / n_loop
+    out["loop"] = median_s(loop, max(1, repeats // 2))
+    out["n"], out["n_loop"] = n_targets, n_loop
     return out
 
 
-def bench_gauss_vs_inverse(n: int = 100_000, repeats: int = 7) -> tuple[float, float]:
+def bench_gauss_vs_inverse(n: int = 100_000, repeats: int = 7) -> tuple[Timing, Timing]:
     arm = PlanarArm([2.0, 1.0, 1.0])
     J = arm.jacobian(np.random.default_rng(0).uniform(-np.pi, np.pi, (n, 3)), "pose")
     F = np.random.default_rng(1).normal(size=(n, 3, 1))
-    return (1e3 * median_s(lambda: np.linalg.solve(J, F), repeats),
-            1e3 * median_s(lambda: np.linalg.inv(J) @ F, repeats))
+    return (median_s(lambda: np.linalg.solve(J, F), repeats),
+            median_s(lambda: np.linalg.inv(J) @ F, repeats))
 
 
-def bench_heatmap(repeats: int = 15) -> float:
+def bench_heatmap(repeats: int = 15) -> Timing:
     arm = PlanarArm([2.0, 1.0])
-    return 1e3 * median_s(lambda: residual_landscape(arm, [1.0, 2.0], resolution=500), repeats)
+    return median_s(lambda: residual_landscape(arm, [1.0, 2.0], resolution=500), repeats)
 
 
-def bench_basins(size: int = 400, max_iter: int = 30, repeats: int = 3) -> tuple[float, float]:
+def bench_basins(size: int = 400, max_iter: int = 30, repeats: int = 3) -> tuple[Timing, float]:
     arm = PlanarArm([2.0, 1.0])
     grid = np.linspace(-np.pi, np.pi, size)
     starts = np.stack(np.meshgrid(grid, grid), axis=-1)
@@ -83,20 +101,26 @@ def bench_basins(size: int = 400, max_iter: int = 30, repeats: int = 3) -> tuple
 
 
 def main(argv: list[str]) -> None:
+    import os
+    print(f"load average when starting: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     b = bench_batched()
-    print("Batched Newton, 3-link pose task, 10^5 random reachable targets (median):")
+    print("Batched Newton, 3-link pose task, 10^5 random reachable targets (median, µs per target):")
     for name in ("near", "lecture start"):
         r = b[name]
-        print(f"  starts {name:>13}: {r['us']:6.2f} µs/target   (goal <= 8 µs; converged "
+        print(f"  starts {name:>13}: {r['t'].scaled(1e6 / b['n'])}   (goal <= 8 µs; converged "
               f"{r['success']:.2%}, median {r['median_iter']:.0f} iterations)")
-    print(f"  loop over targets  : {b['loop']:6.1f} µs/target   (one solve() per target, 2000 targets)")
-    print(f"  batched speed-up   : {b['loop'] / b['near']['us']:6.1f} x")
+    loop = b["loop"]
+    print(f"  loop over targets  : {loop.scaled(1e6 / b['n_loop'])}   (one solve() per target, "
+          f"{b['n_loop']} targets, starts near)")
+    near = b["near"]["t"]
+    print(f"  batched speed-up   : {(loop / b['n_loop']) / (near / b['n']):8.1f} x "
+          f"[cpu {(loop.cpu / b['n_loop']) / (near.cpu / b['n']):.1f} x]")
     g, inv = bench_gauss_vs_inverse()
-    print(f"10^5 stacked 3x3 systems: np.linalg.solve {g:.1f} ms, inv(J) @ F {inv:.1f} ms "
-          f"(inverse / solve = {inv / g:.2f})")
-    print(f"‖F‖ heatmap 500 x 500 (median): {bench_heatmap():.2f} ms   (goal <= 30 ms)")
+    print(f"10^5 stacked 3x3 systems (ms): np.linalg.solve {g.scaled(1e3)}, inv(J) @ F {inv.scaled(1e3)}"
+          f"  -> inverse / solve = {inv / g:.2f} [cpu {inv.cpu / g.cpu:.2f}]")
+    print(f"‖F‖ heatmap 500 x 500 (median, ms): {bench_heatmap().scaled(1e3)}   (goal <= 30 ms)")
     t, ok = bench_basins()
-    print(f"basins 400 x 400 starts x 30 iterations (median): {1e3 * t:.0f} ms   (goal <= 1000 ms; "
+    print(f"basins 400 x 400 starts x 30 iterations (median, ms): {t.scaled(1e3)}   (goal <= 1000 ms; "
           f"{ok:.1%} converged)")
 
 
