@@ -111,12 +111,34 @@ def test_a_click_where_the_browser_test_clicks_changes_the_picture():
     assert not np.array_equal(before, np.asarray(canvas.buffer_rgba()))
 
 
-def test_singular_start_is_reported_in_the_readout():
+def test_a_singular_start_is_nudged_and_the_readout_says_so():
     arm = PlanarArm([2.0, 1.0])
     ex = NewtonExplorer(arm, q0=[0.3, 0.0])               # elbow straight: J singular
+    assert solve(arm, (1.0, 2.0), [0.3, 0.0]).reason == "singular"
     res = ex.solve_to((1.0, 2.0))
-    assert res.reason == "singular"
-    assert "singular" in ex.readout.value and "converged" not in ex.readout.value
+    assert ex.nudged and res.success
+    np.testing.assert_allclose(res.history[0], [0.3, 0.05])
+    assert "J singular" in ex.readout.value and "converged" in ex.readout.value
+    ex.solve_to((1.5, 1.5))                                # a regular start: no note
+    assert not ex.nudged and "J singular" not in ex.readout.value
+
+
+def test_an_unreachable_click_does_not_leave_the_explorer_stuck():
+    """The closest point outside is the straight arm, where J is singular; the next click works."""
+    arm = PlanarArm([2.0, 1.0])
+    ex = NewtonExplorer(arm)
+    assert ex.solve_to((0.0, 5.0)).reason == "unreachable"
+    assert abs(np.sin(ex.q[1])) < 1e-12                    # straight
+    assert ex.solve_to((1.0, 2.0)).success
+
+
+def test_the_headline_of_every_stopping_reason():
+    from ikcourse.widgets.newton import _headline
+    arm = PlanarArm([2.0, 1.0])
+    singular = _headline(solve(arm, (1.0, 2.0), [0.3, 0.0]))
+    assert "singular" in singular and "converged" not in singular
+    assert "no convergence in 2" in _headline(solve(arm, (1.0, 2.0), [2.5, -2.0], max_iter=2))
+    assert "stalled" in _headline(solve(arm, (1.0, 2.0), [0.5, 1.0], tol=1e-300))
 
 
 def test_three_link_arm_uses_the_pose_task():

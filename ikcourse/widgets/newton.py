@@ -19,6 +19,8 @@ from ikcourse.plotting import COLORS, ArmArtist, draw_workspace, setup_workspace
 from ikcourse.solvers import IKResult, solve
 from ikcourse.widgets.base import Explorer, make_figure
 
+#: How far (rad) the elbow joints are bent when a click starts from a singular configuration.
+NUDGE = 0.05
 #: The log axis of the convergence plot: ‖F‖ from 1e-17 to 1e2.
 ERROR_LIMITS = (1e-17, 1e2)
 _FLOOR = 1e-17  # zero errors are drawn on the floor of the log axis
@@ -50,6 +52,10 @@ class NewtonExplorer(Explorer):
         What happened: iterations, residual, or why Newton stopped.
     result : IKResult or None
         The last solve.
+    nudged : bool
+        True when the last click started from a singular configuration (say the straight
+        arm left by an unreachable click) and Newton started from the elbows bent by
+        :data:`NUDGE` instead; the readout says so.
 
     Examples
     --------
@@ -80,6 +86,7 @@ class NewtonExplorer(Explorer):
         self.max_iter = positive_int(max_iter, "max_iter")
         self.q = q0.copy()
         self.result: IKResult | None = None
+        self.nudged = False
 
         self.figure = make_figure(figsize)
         self.ax, self.ax_err = self.figure.subplots(1, 2, width_ratios=(1.0, 1.1))
@@ -151,6 +158,13 @@ class NewtonExplorer(Explorer):
         target = self.target_for(xy)
         res = solve(self.arm, target, self.q, tol=self.tol, max_iter=self.max_iter,
                     history=True)
+        self.nudged = res.reason == "singular" and res.iterations == 0
+        if self.nudged:
+            # the arm is straight or folded (e.g. after an unreachable click): no Newton step
+            # exists there, so start from the elbow(s) bent by NUDGE instead of staying stuck
+            start = self.q + np.r_[0.0, np.full(self.arm.n - 1, NUDGE)]
+            res = solve(self.arm, target, start, tol=self.tol, max_iter=self.max_iter,
+                        history=True)
         self.result = res
         self.q = res.q.copy()
         tips = self.arm.fk(res.history)
@@ -197,7 +211,9 @@ class NewtonExplorer(Explorer):
         self.error_now.set_data([k], [max(res.errors[k], _FLOOR)])
         q_deg = ", ".join(f"{v:.1f}°" for v in np.degrees(res.history[k]))
         colour = COLORS["ok"] if res.success else COLORS["arm_alt"]
-        self._say(f"<span style='color:{colour}'><b>{_headline(res, self._phi_text())}</b></span><br>"
+        note = (f"The arm was straight or folded (J singular): started with the elbow bent by "
+                f"{np.degrees(NUDGE):.0f}°.<br>") if self.nudged else ""
+        self._say(f"<span style='color:{colour}'><b>{_headline(res, self._phi_text())}</b></span><br>{note}"
                   f"iterate k = {k}: θ = ({q_deg}), ‖F‖ = {res.errors[k]:.1e}")
 
     def _phi_text(self) -> str:
