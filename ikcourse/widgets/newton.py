@@ -70,7 +70,7 @@ class NewtonExplorer(Explorer):
 
     def __init__(self, arm: PlanarArm, q0: ArrayLike | None = None, *, phi: float = 0.0,
                  tol: float = 1e-12, max_iter: int = 30,
-                 figsize: tuple[float, float] = (9.0, 4.2)) -> None:
+                 figsize: tuple[float, float] = (9.0, 3.9)) -> None:
         if not isinstance(arm, PlanarArm):
             raise ValueError(f"arm must be a PlanarArm, got {arm!r}")
         if arm.n not in (2, 3):
