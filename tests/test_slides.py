@@ -1,0 +1,68 @@
+"""Static slide decks: every notebook exports to a reveal.js deck that needs no network.
+
+The decks are built once (``tools/slides.py``, into the git-ignored ``build/slides/``; a deck
+already built from the same notebook is reused) and checked here without a browser; the
+browser test (tests/test_browser.py) opens them at 1280x720 and checks that nothing overflows.
+"""
+
+import re
+
+import nbformat
+import pytest
+
+import nbtools
+import slides
+
+NOTEBOOKS = nbtools.notebook_paths()
+
+
+@pytest.fixture(scope="module")
+def decks():
+    return dict(zip(NOTEBOOKS, slides.build(NOTEBOOKS, force=False)))
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_deck_needs_no_network(path, decks):
+    deck = decks[path]
+    html = deck.read_text(encoding="utf-8")
+    refs = slides.deck_references(html)
+    # what nbconvert would otherwise fetch from CDNs is referenced, locally
+    for needed in ("reveal.js", "require.js", "jquery", "MathJax.js", "reveal.css"):
+        assert any(needed in r for r in refs), (needed, refs)
+    if "widgets" in nbformat.read(path, as_version=4).metadata:
+        assert any("embed-amd.js" in r for r in refs)
+        assert (deck.parent / "jupyter-matplotlib.js").exists()
+    assert slides.offline_problems(deck) == []
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_deck_follows_the_slideshow_metadata(path, decks):
+    nb = nbformat.read(path, as_version=4)
+    html = decks[path].read_text(encoding="utf-8")
+    kinds = [c.metadata.get("slideshow", {}).get("slide_type", "-") for c in nb.cells]
+    slides_and_subslides = sum(k in ("slide", "subslide") for k in kinds)
+    # every slide/subslide is a <section> of its own (reveal nests subslides in a section per slide)
+    leaf_sections = len(re.findall(r"<section\b", html)) - kinds.count("slide")
+    assert leaf_sections == slides_and_subslides
+    assert html.count('<aside class="notes">') == kinds.count("notes")
+    assert f"width: {slides.SLIDE_SIZE[0]}" in html and f"height: {slides.SLIDE_SIZE[1]}" in html
+    # links to other notebooks point at their decks
+    assert not re.search(r'href="\d\d_[a-z0-9_]+\.ipynb', html)
+
+
+def test_offline_check_can_fail(tmp_path, decks):
+    deck = next(iter(decks.values()))
+    html = deck.read_text(encoding="utf-8")
+    bad = deck.parent / "broken-test.slides.html"
+    try:
+        bad.write_text(html.replace('src="vendor/requirejs/require.js"',
+                                    'src="https://cdnjs.cloudflare.com/ajax/libs/require.js/2.1.10/require.min.js"')
+                           .replace("vendor/jquery/dist/jquery.min.js", "vendor/jquery/dist/jquery-missing.js")
+                           .replace("</head>", "<style>@import url(https://fonts.googleapis.com/css?family=Lato);"
+                                                "</style></head>"), encoding="utf-8")
+        problems = "\n".join(slides.offline_problems(bad))
+    finally:
+        bad.unlink()
+    assert "remote reference: https://cdnjs.cloudflare.com" in problems
+    assert "missing local file: vendor/jquery/dist/jquery-missing.js" in problems
+    assert "remote import in an inline style: https://fonts.googleapis.com" in problems
