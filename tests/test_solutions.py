@@ -1,0 +1,92 @@
+"""Solutions and student copies from one source.
+
+notebooks/ are the student copies (nbval runs them as part of the main suite). Here every
+notebook's solutions copy is generated (tools/solutions.py, into a temporary folder), executed
+in a fresh kernel, checked for hygiene, and run through nbval in strict mode; every check
+must say "correct" on the solutions copy and "not attempted yet" on the student copy.
+"""
+
+import os
+import re
+import subprocess
+import sys
+
+import nbformat
+import pytest
+from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook, new_output
+
+import nbtools
+import solutions
+
+ROOT = nbtools.ROOT
+NOTEBOOKS = nbtools.notebook_paths()
+
+
+@pytest.fixture(scope="module")
+def solution_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("solutions")
+    solutions.build(NOTEBOOKS, out)
+    return out
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_student_copy_says_not_attempted(path):
+    results = solutions.exercise_verdicts(nbformat.read(path, as_version=4))
+    assert results, f"{path.name} has no exercise"
+    for cell, status, line in results:
+        assert status == "not attempted", f"{path.name} cell {cell}: {line}"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_solutions_copy_passes_every_check(path, solution_dir):
+    student = nbformat.read(path, as_version=4)
+    sol = nbformat.read(solution_dir / path.name, as_version=4)
+    assert nbtools.hygiene_problems(solution_dir / path.name) == []
+    results = solutions.exercise_verdicts(sol)
+    assert len(results) == sum(map(solutions.is_exercise, student.cells))
+    for cell, status, line in results:
+        assert status == "correct", f"solutions/{path.name} cell {cell}: {line}"
+    # generated from the student copy: same cells, only the exercises differ, by their solution
+    assert len(sol.cells) == len(student.cells)
+    for i, (a, b) in enumerate(zip(student.cells, sol.cells)):
+        if solutions.is_exercise(a):
+            assert b.source == a.metadata["ikcourse"]["solution"] and "solution" in b.metadata["tags"]
+        elif i == 0:
+            assert b.source.startswith(a.source.split("\n")[0]) and "Solutions copy" in b.source
+        else:
+            assert b.source == a.source, f"cell {i} differs"
+
+
+def test_nbval_strict_runs_the_solutions_copies(solution_dir):
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    proc = subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-o", "addopts=", "--nbval",
+         "--nbval-current-env", "--nbval-sanitize-with", str(ROOT / "tools" / "nbval_sanitize.cfg"),
+         *sorted(str(p) for p in solution_dir.glob("*.ipynb"))],
+        cwd=solution_dir, capture_output=True, text=True, env=env, timeout=900)
+    assert proc.returncode == 0, proc.stdout[-3000:]
+    n_code = sum(c.cell_type == "code" for p in NOTEBOOKS for c in nbformat.read(p, as_version=4).cells)
+    assert re.search(rf"\b{n_code} passed\b", proc.stdout), proc.stdout[-500:]
+
+
+def _nb(*cells):
+    return new_notebook(cells=[new_markdown_cell("# 99 · Test"), *cells])
+
+
+def test_a_wrong_or_missing_answer_is_reported():
+    wrong = new_code_cell("x = 3\ncheck(x)", metadata={"tags": ["solution"]})
+    wrong.outputs = [new_output("execute_result", {"text/plain": "❌ Not yet: 3 is off by 1."})]
+    silent = new_code_cell("x = 2", metadata={"tags": ["exercise"], "ikcourse": {"solution": "x = 2"}})
+    silent.outputs = [new_output("stream", name="stdout", text="hello\n")]
+    later = new_code_cell("check(x)")
+    later.outputs = [new_output("execute_result", {"text/plain": "✅ Correct."})]
+    assert solutions.exercise_verdicts(_nb(wrong, silent, later)) == [
+        (1, "incorrect", "❌ Not yet: 3 is off by 1."), (2, "correct", "✅ Correct.")]
+    lonely = new_code_cell("x = ...", metadata={"tags": ["exercise"]})
+    assert solutions.exercise_verdicts(_nb(lonely))[0][1] is None
+
+
+def test_an_exercise_without_solution_is_an_error():
+    cell = new_code_cell("x = ...", metadata={"tags": ["exercise"], "ikcourse": {"solution": " "}})
+    with pytest.raises(ValueError, match="exercise cell 1 has no metadata.ikcourse.solution"):
+        solutions.solution_copy(_nb(cell), "99_test.ipynb")
