@@ -1,0 +1,395 @@
+"""Real-browser test: Debian's Chromium (driven by Playwright) against a JupyterLab this test starts.
+
+1. notebook 01 in JupyterLab: run all cells; the FK explorer's sliders and ipympl figure render
+   (not "Error displaying widget", not a text repr) and a real drag of a slider changes the
+   readout and the figure;
+2. the click-to-target notebook (06): a real click on its ipympl canvas changes the figure
+   (skipped, saying so, while that notebook does not exist);
+3. the live slideshow (jupyterlab-slideshow) of notebook 01: a slide renders, and a slider on
+   a slide renders and responds to a real mouse drag;
+4. every static deck (tools/slides.py) at 1280x720, offline: no slide's content overflows.
+
+JupyterLab serves a temporary COPY of the notebooks with isolated settings (autosave off,
+no windowing, no news), on 127.0.0.1 with a token; every non-loopback request is blocked.
+Screenshots go to build/screenshots/. Every wait is bounded; the server is stopped by PID.
+`bash tools/course test` installs Debian's chromium when it is missing.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import secrets
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import pytest
+
+import nbtools
+import present
+import slides
+
+ROOT = nbtools.ROOT
+CHROMIUM = Path(os.environ.get("IKCOURSE_CHROMIUM", "/usr/bin/chromium"))
+SHOTS = ROOT / "build" / "screenshots"
+NOTEBOOKS = nbtools.notebook_paths()
+NB01 = "01_two_worlds.ipynb"
+NB06 = "06_newton_raphson.ipynb"
+ARGS = ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--disable-background-networking",
+        "--disable-component-update", "--disable-sync", "--no-first-run"]
+OFFLINE = re.compile(r"^https?://(?!127\.0\.0\.1[:/])")
+SETTINGS = {
+    "@jupyterlab/notebook-extension/tracker.jupyterlab-settings": {"windowingMode": "none"},
+    "@jupyterlab/docmanager-extension/plugin.jupyterlab-settings": {"autosave": False},
+    "@jupyterlab/apputils-extension/notification.jupyterlab-settings": {"fetchNews": "false",
+                                                                         "checkForUpdates": False},
+}
+TEXT_REPR = re.compile(r"^\s*(HBox|VBox|Box|FloatSlider|IntSlider|Canvas|Output|FKExplorer|\w+Explorer)\(", re.M)
+
+playwright_api = pytest.importorskip("playwright.sync_api", reason="playwright is pinned in environment.txt")
+
+
+# ---------------------------------------------------------------------------- fixtures
+@pytest.fixture(scope="module")
+def browser():
+    if not CHROMIUM.exists():
+        pytest.fail(f"{CHROMIUM} not found: the browser test needs Debian's chromium "
+                    "(bash tools/course test installs it; or: apt-get update && apt-get install -y chromium)")
+    with playwright_api.sync_playwright() as p:
+        try:
+            b = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS, timeout=30_000)
+        except Exception as exc:
+            pytest.fail(f"Chromium ({CHROMIUM}) did not start: {exc}")
+        SHOTS.mkdir(parents=True, exist_ok=True)
+        yield b
+        b.close()
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def lab(tmp_path_factory):
+    """A JupyterLab on a temporary copy of the notebooks: (base url, token)."""
+    tmp = tmp_path_factory.mktemp("lab")
+    root = tmp / "notebooks"
+    root.mkdir()
+    for nb in NOTEBOOKS:
+        shutil.copy(nb, root / nb.name)
+    present.build([p for p in NOTEBOOKS if p.name == NB01], root / "live")   # what tools/course present serves
+    settings = tmp / "settings"
+    for rel, value in SETTINGS.items():
+        (settings / rel).parent.mkdir(parents=True, exist_ok=True)
+        (settings / rel).write_text(json.dumps(value))
+    env = {**os.environ, "JUPYTERLAB_SETTINGS_DIR": str(settings),
+           "JUPYTERLAB_WORKSPACES_DIR": str(tmp / "workspaces"), "JUPYTER_CONFIG_DIR": str(tmp / "config")}
+    port, token = _free_port(), secrets.token_hex(16)
+    log = (tmp / "lab.log").open("w")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "jupyterlab", "--no-browser", "--allow-root", "--ip=127.0.0.1", f"--port={port}",
+         "--port-retries=0", f"--ServerApp.token={token}", f"--ServerApp.root_dir={root}",
+         "--LabApp.expose_app_in_browser=True"],
+        cwd=tmp, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+    base = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + 60
+        while True:
+            if proc.poll() is not None:
+                pytest.fail(f"JupyterLab exited ({proc.returncode}):\n{(tmp / 'lab.log').read_text()[-3000:]}")
+            try:
+                with urllib.request.urlopen(f"{base}/api/status?token={token}", timeout=2) as r:
+                    if r.status == 200:
+                        break
+            except OSError:
+                pass
+            if time.monotonic() > deadline:
+                pytest.fail(f"JupyterLab did not answer within 60 s:\n{(tmp / 'lab.log').read_text()[-3000:]}")
+            time.sleep(0.25)
+        yield base, token
+    finally:
+        os.killpg(proc.pid, signal.SIGTERM)          # the server and its kernels, by the server's PID
+        try:
+            proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=5)
+        log.close()
+
+
+def _context(browser, **kw):
+    ctx = browser.new_context(viewport={"width": 1280, "height": 720}, **kw)
+    blocked: list[str] = []
+    ctx.route(OFFLINE, lambda route: (blocked.append(route.request.url), route.abort()))
+    ctx.set_default_timeout(20_000)
+    return ctx, blocked
+
+
+KERNEL_IDLE = """async () => {
+  const app = window.jupyterapp; await app.restored;
+  const w = app.shell.currentWidget; await w.context.ready; await w.sessionContext.ready;
+  const k = w.sessionContext.session.kernel; await k.info;
+  const t0 = Date.now();
+  while (k.status !== 'idle') { if (Date.now() - t0 > 30000) throw new Error('kernel not idle: ' + k.status);
+                                await new Promise(r => setTimeout(r, 100)); }
+  return k.status;
+}"""
+RUN_ALL = """async () => {
+  const app = window.jupyterapp;
+  await app.commands.execute('notebook:run-all-cells');
+  const k = app.shell.currentWidget.sessionContext.session.kernel; const t0 = Date.now();
+  while (k.status !== 'idle') { if (Date.now() - t0 > 60000) throw new Error('run-all did not finish');
+                                await new Promise(r => setTimeout(r, 100)); }
+  return app.shell.currentWidget.content.widgets.length;
+}"""
+
+
+def open_notebook(browser, lab, name):
+    """A page with ``name`` open in JupyterLab, every cell run, the kernel idle."""
+    base, token = lab
+    ctx, blocked = _context(browser)
+    page = ctx.new_page()
+    errors: list[str] = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(f"{base}/lab/tree/{name}?token={token}", wait_until="domcontentloaded")
+    page.wait_for_function("() => window.jupyterapp && window.jupyterapp.shell.currentWidget "
+                           "&& window.jupyterapp.shell.currentWidget.sessionContext", timeout=30_000)
+    page.evaluate(KERNEL_IDLE)
+    assert page.locator(".jp-Dialog").count() == 0, page.locator(".jp-Dialog").inner_text()
+    page.evaluate(RUN_ALL)
+    return page, blocked, errors
+
+
+def canvas_image(locator) -> str:
+    """The pixels of an ipympl figure (its first canvas) as a data URL."""
+    return locator.locator("canvas").first.evaluate("c => c.toDataURL()")
+
+
+def drag_slider(page, slider, dx: float):
+    """A real mouse drag of a noUiSlider handle by ``dx`` pixels."""
+    handle = slider.locator(".noUi-handle").first
+    handle.scroll_into_view_if_needed()
+    box = handle.bounding_box()
+    x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    page.mouse.move(x, y)
+    page.mouse.down()
+    for i in range(1, 11):
+        page.mouse.move(x + dx * i / 10, y)
+        page.wait_for_timeout(20)
+    page.mouse.up()
+
+
+def wait_changed(read, before, what: str, timeout: float = 10.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        now = read()
+        if now != before:
+            return now
+        time.sleep(0.1)
+    pytest.fail(f"{what} did not change within {timeout:.0f} s (still {str(before)[:120]!r})")
+
+
+def assert_widgets_rendered(page, where: str):
+    text = page.locator(where).inner_text()
+    assert "Error displaying widget" not in text, f"'Error displaying widget' in {where}"
+    reprs = [t for t in page.locator(f"{where} .jp-OutputArea-output").all_inner_texts() if TEXT_REPR.search(t)]
+    assert reprs == [], f"widgets shown as text reprs: {reprs[:3]}"
+
+
+# ---------------------------------------------------------------------------- 1 and 3: notebook 01
+@pytest.fixture(scope="module")
+def nb01(browser, lab):
+    if not any(p.name == NB01 for p in NOTEBOOKS):
+        pytest.fail(f"notebooks/{NB01} is missing")
+    page, blocked, errors = open_notebook(browser, lab, NB01)
+    yield page
+    page.context.close()
+    assert blocked == [], f"requests to the outside world: {blocked[:5]}"
+
+
+def explorer_cell(page):
+    cell = page.locator(".jp-Notebook .jp-CodeCell").filter(has=page.locator(".widget-slider")).first
+    cell.wait_for(state="visible", timeout=20_000)
+    return cell
+
+
+def test_notebook01_widgets_render_and_respond_in_jupyterlab(nb01):
+    page = nb01
+    assert_widgets_rendered(page, ".jp-Notebook")
+    assert page.locator(".jp-Notebook .jp-OutputArea-output img[src^='data:image/png']").count() >= 3
+    cell = explorer_cell(page)
+    sliders = cell.locator(".widget-slider")
+    assert sliders.count() == 2, "the FK explorer of a 2-link arm has two joint sliders"
+    figure = cell.locator(".jupyter-matplotlib")
+    figure.wait_for(state="visible", timeout=20_000)
+    box = figure.locator("canvas").first.bounding_box()
+    assert box and box["width"] > 300 and box["height"] > 200, f"ipympl canvas too small: {box}"
+    readout = sliders.nth(1).locator(".widget-readout")
+    html = cell.locator(".widget-html").last
+    before = (readout.inner_text(), html.inner_text(), canvas_image(figure))
+    assert before[0] == "70" and "(1.190, 2.225)" in before[1], before[:2]
+    page.screenshot(path=SHOTS / "lab_01_before.png")
+    drag_slider(page, sliders.nth(1), -60)
+    wait_changed(lambda: readout.inner_text(), before[0], "the θ2 slider readout")
+    wait_changed(lambda: html.inner_text(), before[1], "the tip readout")
+    wait_changed(lambda: canvas_image(figure), before[2], "the ipympl figure")
+    page.screenshot(path=SHOTS / "lab_01_after_drag.png")
+
+
+def test_live_slideshow_renders_a_slide_and_a_working_slider(browser, lab):
+    """The presentation copy (tools/present.py) of notebook 01 in jupyterlab-slideshow."""
+    page, blocked, errors = open_notebook(browser, lab, f"live/{NB01}")
+    try:
+        _present(page)
+    finally:
+        page.context.close()
+    assert blocked == [], f"requests to the outside world: {blocked[:5]}"
+
+
+def _present(page):
+    page.evaluate("() => { window.jupyterapp.shell.currentWidget.content.activeCellIndex = 0; }")
+    page.evaluate("() => window.jupyterapp.commands.execute('deck:start')")
+    page.wait_for_selector("body[data-jp-deck-mode='presenting']", state="attached", timeout=15_000)
+    onscreen = page.locator(".jp-Cell.jp-deck-mod-onscreen")
+    onscreen.first.wait_for(state="visible", timeout=10_000)
+    assert "01 · A robot arm lives in two worlds" in onscreen.first.inner_text()
+    page.screenshot(path=SHOTS / "deck_live_01_title.png")
+    # step through the deck with the on-screen remote (real clicks) to the explorer's slide:
+    # "forward" to the next slide, "down" into subslides and fragments when forward is stuck
+    slide = page.locator(".jp-Cell.jp-deck-mod-onscreen").filter(has=page.locator(".widget-slider")).first
+    where = "() => [...document.querySelectorAll('.jp-Cell.jp-deck-mod-onscreen')].map(c => c.innerText.slice(0, 40)).join('|')"
+    for _ in range(40):
+        if slide.count():
+            break
+        before = page.evaluate(where)
+        for direction in ("forward", "down"):
+            button = page.locator(f".jp-Deck-Remote button.jp-deck-mod-direction-{direction}")
+            if "jp-mod-disabled" in (button.get_attribute("class") or ""):
+                continue
+            button.click()
+            page.wait_for_timeout(100)
+            if page.evaluate(where) != before:
+                break
+    else:
+        pytest.fail("no slide of notebook 01 shows a slider after 40 steps through the deck")
+    slide.wait_for(state="visible", timeout=10_000)
+    assert_widgets_rendered(page, ".jp-Notebook")
+    slider = slide.locator(".widget-slider").first
+    figure = slide.locator(".jupyter-matplotlib")
+    readout = slider.locator(".widget-readout")
+    before = (readout.inner_text(), canvas_image(figure))
+    page.screenshot(path=SHOTS / "deck_live_01_explorer.png")
+    drag_slider(page, slider, 40)
+    wait_changed(lambda: readout.inner_text(), before[0], "the slider readout on the slide")
+    wait_changed(lambda: canvas_image(figure), before[1], "the ipympl figure on the slide")
+    page.screenshot(path=SHOTS / "deck_live_01_after_drag.png")
+    page.evaluate("() => window.jupyterapp.commands.execute('deck:stop')")
+
+
+# ---------------------------------------------------------------------------- 2: click-to-target
+def test_click_to_target_canvas_responds_to_a_real_click(browser, lab):
+    if not any(p.name == NB06 for p in NOTEBOOKS):
+        pytest.skip(f"notebooks/{NB06} does not exist yet: the click-to-target part runs once it is merged")
+    page, blocked, errors = open_notebook(browser, lab, NB06)
+    try:
+        assert_widgets_rendered(page, ".jp-Notebook")
+        figures = page.locator(".jp-Notebook .jupyter-matplotlib")
+        assert figures.count() >= 1, "no ipympl figure rendered in notebook 06"
+        changed = []
+        for i in range(figures.count()):
+            fig = figures.nth(i)
+            fig.scroll_into_view_if_needed()
+            canvas = fig.locator("canvas").last
+            box = canvas.bounding_box()
+            before = canvas_image(fig)
+            page.mouse.click(box["x"] + box["width"] * 0.62, box["y"] + box["height"] * 0.38)
+            deadline = time.monotonic() + 8
+            while time.monotonic() < deadline and canvas_image(fig) == before:
+                time.sleep(0.1)
+            if canvas_image(fig) != before:
+                changed.append(i)
+                page.screenshot(path=SHOTS / "lab_06_after_click.png")
+                break
+        assert changed, "a real click on notebook 06's ipympl canvases changed none of them"
+        assert blocked == [], f"requests to the outside world: {blocked[:5]}"
+    finally:
+        page.context.close()
+
+
+# ---------------------------------------------------------------------------- 4: static decks
+OVERFLOW_JS = """() => {
+  const R = Object.values(requirejs.s.contexts._.defined).find(m => m && m.slide);
+  R.configure({transition: 'none'});
+  const size = R.getComputedSlideSize(), out = [];
+  R.getHorizontalSlides().forEach((h, i) => {
+    const n = h.querySelectorAll(':scope > section').length || 1;
+    for (let v = 0; v < n; v++) {
+      R.slide(i, v);
+      const s = R.getCurrentSlide();
+      let bottom = 0, right = 0;
+      s.querySelectorAll('*').forEach(e => { const r = e.getBoundingClientRect();
+        if (r.height > 0 && r.width > 0) { bottom = Math.max(bottom, r.bottom); right = Math.max(right, r.right); } });
+      const wide = [...s.querySelectorAll('pre, .jp-OutputArea-output, .jp-InputArea, table')]
+        .filter(e => e.scrollWidth > e.clientWidth + 1).length;
+      const title = ((s.querySelector('h1, h2, h3') || {}).textContent || s.textContent.trim().slice(0, 40)).replace('¶', '');
+      out.push({h: i, v, title, height: s.scrollHeight, limit: size.height, bottom: Math.round(bottom),
+                right: Math.round(right), wide});
+    }
+  });
+  return out;
+}"""
+
+
+def deck_overflows(page) -> list[str]:
+    bad = []
+    for s in page.evaluate(OVERFLOW_JS):
+        why = []
+        if s["height"] > s["limit"] + 1 or s["bottom"] > 720 + 1:
+            why.append(f"{s['height']} px tall (bottom at {s['bottom']}) > 720")
+        if s["right"] > 1280 + 1 or s["wide"]:
+            why.append(f"too wide ({s['wide']} blocks scroll sideways, right edge at {s['right']})")
+        if why:
+            bad.append(f"slide {s['h']}.{s['v']} {s['title']!r}: " + "; ".join(why))
+    return bad
+
+
+def test_static_decks_fit_1280x720_offline(browser):
+    decks = slides.build(NOTEBOOKS, force=False)
+    ctx, blocked = _context(browser)
+    problems = {}
+    try:
+        for deck in decks:
+            page = ctx.new_page()
+            errors: list[str] = []
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto(deck.as_uri(), wait_until="load")
+            page.wait_for_function("() => window.requirejs && Object.values(requirejs.s.contexts._.defined)"
+                                   ".some(m => m && m.slide && m.isReady && m.isReady())", timeout=20_000)
+            page.wait_for_function("() => window.MathJax && MathJax.Hub && MathJax.Hub.queue.pending === 0 "
+                                   "&& !MathJax.Hub.queue.running", timeout=20_000)
+            if "widgets" in deck.read_text(encoding="utf-8")[:20000] or page.locator(
+                    "script[type='application/vnd.jupyter.widget-view+json']").count():
+                page.wait_for_selector(".widget-slider", state="attached", timeout=20_000)
+                assert page.locator("text=Error displaying widget").count() == 0, deck.name
+            page.wait_for_timeout(300)
+            bad = deck_overflows(page)
+            if bad:
+                problems[deck.name] = bad
+            page.evaluate("() => Object.values(requirejs.s.contexts._.defined).find(m => m && m.slide).slide(0, 0)")
+            page.screenshot(path=SHOTS / f"static_{deck.stem}.png")
+            assert errors == [], f"{deck.name}: JavaScript errors {errors[:3]}"
+            page.close()
+    finally:
+        ctx.close()
+    assert blocked == [], f"a static deck asked the network for {blocked[:5]}"
+    assert problems == {}, "slides overflow 1280x720:\n" + "\n".join(
+        f"{name}: {line}" for name, lines in problems.items() for line in lines)
