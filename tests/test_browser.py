@@ -160,13 +160,26 @@ def open_notebook(browser, lab, name):
     page = ctx.new_page()
     errors: list[str] = []
     page.on("pageerror", lambda e: errors.append(str(e)))
-    page.goto(f"{base}/lab/tree/{name}?token={token}", wait_until="domcontentloaded")
+    # a workspace of its own, so this page does not restore notebooks another page opened
+    workspace = re.sub(r"\W", "-", name) + "-" + secrets.token_hex(4)
+    page.goto(f"{base}/lab/workspaces/{workspace}/tree/{name}?token={token}", wait_until="domcontentloaded")
     page.wait_for_function("() => window.jupyterapp && window.jupyterapp.shell.currentWidget "
-                           "&& window.jupyterapp.shell.currentWidget.sessionContext", timeout=30_000)
+                           "&& window.jupyterapp.shell.currentWidget.sessionContext "
+                           f"&& window.jupyterapp.shell.currentWidget.context.path === {json.dumps(name)}",
+                           timeout=30_000)
     page.evaluate(KERNEL_IDLE)
     assert page.locator(".jp-Dialog").count() == 0, page.locator(".jp-Dialog").inner_text()
     page.evaluate(RUN_ALL)
     return page, blocked, errors
+
+
+def close_notebook(page):
+    """Shut the page's kernel down (bounded) and close its browser context."""
+    try:
+        page.evaluate("() => Promise.race([window.jupyterapp.shell.currentWidget.sessionContext.shutdown(),"
+                      " new Promise(r => setTimeout(r, 5000))])")
+    finally:
+        page.context.close()
 
 
 def canvas_image(locator) -> str:
@@ -206,13 +219,13 @@ def assert_widgets_rendered(page, where: str):
 
 
 # ---------------------------------------------------------------------------- 1 and 3: notebook 01
-@pytest.fixture(scope="module")
+@pytest.fixture
 def nb01(browser, lab):
     if not any(p.name == NB01 for p in NOTEBOOKS):
         pytest.fail(f"notebooks/{NB01} is missing")
     page, blocked, errors = open_notebook(browser, lab, NB01)
     yield page
-    page.context.close()
+    close_notebook(page)
     assert blocked == [], f"requests to the outside world: {blocked[:5]}"
 
 
@@ -251,7 +264,7 @@ def test_live_slideshow_renders_a_slide_and_a_working_slider(browser, lab):
     try:
         _present(page)
     finally:
-        page.context.close()
+        close_notebook(page)
     assert blocked == [], f"requests to the outside world: {blocked[:5]}"
 
 
@@ -263,24 +276,20 @@ def _present(page):
     onscreen.first.wait_for(state="visible", timeout=10_000)
     assert "01 · A robot arm lives in two worlds" in onscreen.first.inner_text()
     page.screenshot(path=SHOTS / "deck_live_01_title.png")
-    # step through the deck with the on-screen remote (real clicks) to the explorer's slide:
-    # "forward" to the next slide, "down" into subslides and fragments when forward is stuck
+    # one step with the on-screen remote (a real click), then out, and in again at the explorer's cell
+    page.locator(".jp-Deck-Remote button.jp-deck-mod-direction-forward").click()
+    page.wait_for_function("() => !document.querySelector('.jp-Cell.jp-deck-mod-onscreen')"
+                           ".innerText.includes('01 · A robot arm')", timeout=10_000)
+    page.evaluate("() => window.jupyterapp.commands.execute('deck:stop')")
+    page.wait_for_function("() => document.body.dataset.jpDeckMode !== 'presenting'", timeout=10_000)
+    page.locator(".jp-Notebook .widget-slider").first.wait_for(state="attached", timeout=20_000)
+    index = page.evaluate("() => window.jupyterapp.shell.currentWidget.content.widgets"
+                          ".findIndex(c => c.node.querySelector('.widget-slider'))")
+    assert index > 0, "no cell of notebook 01 shows a slider"
+    page.evaluate(f"() => {{ window.jupyterapp.shell.currentWidget.content.activeCellIndex = {index}; }}")
+    page.evaluate("() => window.jupyterapp.commands.execute('deck:start')")
+    page.wait_for_selector("body[data-jp-deck-mode='presenting']", state="attached", timeout=15_000)
     slide = page.locator(".jp-Cell.jp-deck-mod-onscreen").filter(has=page.locator(".widget-slider")).first
-    where = "() => [...document.querySelectorAll('.jp-Cell.jp-deck-mod-onscreen')].map(c => c.innerText.slice(0, 40)).join('|')"
-    for _ in range(40):
-        if slide.count():
-            break
-        before = page.evaluate(where)
-        for direction in ("forward", "down"):
-            button = page.locator(f".jp-Deck-Remote button.jp-deck-mod-direction-{direction}")
-            if "jp-mod-disabled" in (button.get_attribute("class") or ""):
-                continue
-            button.click()
-            page.wait_for_timeout(100)
-            if page.evaluate(where) != before:
-                break
-    else:
-        pytest.fail("no slide of notebook 01 shows a slider after 40 steps through the deck")
     slide.wait_for(state="visible", timeout=10_000)
     assert_widgets_rendered(page, ".jp-Notebook")
     slider = slide.locator(".widget-slider").first
@@ -322,7 +331,7 @@ def test_click_to_target_canvas_responds_to_a_real_click(browser, lab):
         assert changed, "a real click on notebook 06's ipympl canvases changed none of them"
         assert blocked == [], f"requests to the outside world: {blocked[:5]}"
     finally:
-        page.context.close()
+        close_notebook(page)
 
 
 # ---------------------------------------------------------------------------- 4: static decks

@@ -11,6 +11,7 @@ import nbformat
 import pytest
 
 import nbtools
+import present
 import slides
 
 NOTEBOOKS = nbtools.notebook_paths()
@@ -66,3 +67,29 @@ def test_offline_check_can_fail(tmp_path, decks):
     assert "remote reference: https://cdnjs.cloudflare.com" in problems
     assert "missing local file: vendor/jquery/dist/jquery-missing.js" in problems
     assert "remote import in an inline style: https://fonts.googleapis.com" in problems
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_hide_input_shows_only_the_output_in_the_deck(path, decks):
+    nb = nbformat.read(path, as_version=4)
+    html = decks[path].read_text(encoding="utf-8")
+    cells = [c for c in re.split(r'(?=<div class="jp-Cell )', html) if c.startswith('<div class="jp-Cell jp-CodeCell')]
+    assert len(cells) == sum(c.cell_type == "code" for c in nb.cells if c.metadata["slideshow"]["slide_type"] != "skip")
+    for chunk in cells:
+        hidden = f"celltag_{slides.HIDE_INPUT_TAG}" in chunk.split(">", 1)[0]
+        assert ("jp-InputArea" in chunk) != hidden
+
+
+def test_presentation_copy_only_drops_the_continue_markers():
+    nb = nbformat.read(NOTEBOOKS[0], as_version=4)
+    live = present.live_copy(nb)
+    assert [c.source for c in live.cells] == [c.source for c in nb.cells]
+    for a, b in zip(nb.cells, live.cells):
+        kind = a.metadata.get("slideshow", {}).get("slide_type")
+        if kind == "-":
+            assert "slide_type" not in b.metadata.get("slideshow", {})
+            assert {k: v for k, v in a.metadata.items() if k != "slideshow"} == \
+                   {k: v for k, v in b.metadata.items() if k != "slideshow"}
+        else:
+            assert a.metadata == b.metadata
+    assert any(c.metadata.get("slideshow", {}).get("slide_type") == "-" for c in nb.cells)   # nb untouched

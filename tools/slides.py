@@ -12,7 +12,8 @@ renderer from CDNs; here the same releases are fetched from the npm registry at 
 Both folders are git-ignored: nothing fetched is committed.
 
 The deck is laid out for a 1280x720 projector (reveal.js's design size is set to exactly
-that, so nothing is scaled). Speaker notes (``notes`` cells) go to reveal's speaker view
+that, so nothing is scaled); code cells tagged ``hide-input`` show only their output (for a
+figure whose plotting code would not fit on the slide with it). Speaker notes (``notes`` cells) go to reveal's speaker view
 (press ``s``); ``skip`` cells (the navigation bar) are left out.
 """
 
@@ -33,6 +34,7 @@ DEFAULT_OUT = ROOT / "build" / "slides"
 NPM_CACHE = ROOT / "build" / "npm-cache"
 TEMPLATE_DIR = Path(__file__).resolve().parent / "slides_template"
 SLIDE_SIZE = (1280, 720)
+HIDE_INPUT_TAG = "hide-input"
 
 #: npm package -> (version, folder under vendor/). Versions are the ones nbconvert 7.18's
 #: templates ask for (reveal.js 4.0.2, MathJax 2.7.7, require.js 2.1.10, jQuery 2.2.4), the
@@ -120,6 +122,9 @@ def exporter():
     c.SlidesExporter.reveal_theme = "white"   # the only theme whose fonts are local (others @import Google Fonts)
     c.SlidesExporter.reveal_transition = "none"
     c.SlidesExporter.reveal_number = "c/t"
+    # a figure cell tagged "hide-input" shows only its figure in the deck (Jupyter Book's tag)
+    c.TagRemovePreprocessor.enabled = True
+    c.TagRemovePreprocessor.remove_input_tags = {HIDE_INPUT_TAG}
     c.SlidesExporter.reveal_width = str(SLIDE_SIZE[0])
     c.SlidesExporter.reveal_height = str(SLIDE_SIZE[1])
     return SlidesExporter(config=c)
