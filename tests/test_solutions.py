@@ -90,3 +90,15 @@ def test_an_exercise_without_solution_is_an_error():
     cell = new_code_cell("x = ...", metadata={"tags": ["exercise"], "ikcourse": {"solution": " "}})
     with pytest.raises(ValueError, match="exercise cell 1 has no metadata.ikcourse.solution"):
         solutions.solution_copy(_nb(cell), "99_test.ipynb")
+
+
+def test_execute_stores_a_cells_prints_as_one_stream():
+    """A kernel may split one cell's prints into several stream messages depending on load."""
+    cell = new_code_cell("for i in range(3): print(i)")
+    cell.outputs = [new_output("stream", name="stdout", text="0\n"), new_output("stream", name="stdout", text="1\n"),
+                    new_output("stream", name="stderr", text="w\n"), new_output("stream", name="stdout", text="2\n"),
+                    new_output("stream", name="stdout", text="3\n")]
+    nb = _nb(cell)
+    nbtools.coalesce_streams(nb)
+    assert [(o.name, o.text) for o in nb.cells[1].outputs] == [("stdout", "0\n1\n"), ("stderr", "w\n"),
+                                                               ("stdout", "2\n3\n")]

@@ -81,11 +81,31 @@ def execute(path: Path, output: Path | None = None, timeout: int = 600) -> Path:
     client = NotebookClient(nb, timeout=timeout, kernel_name="python3", store_widget_state=True, record_timing=False,
                             resources={"metadata": {"path": str(path.parent)}})
     client.execute()
+    coalesce_streams(nb)
     if not _has_widgets(nb):
         nb.metadata.pop("widgets", None)
     output = output or path
     output.write_text(_stable_widget_ids(nb, path.stem), encoding="utf-8")
     return output
+
+
+def coalesce_streams(nb) -> None:
+    """Merge consecutive stdout (or stderr) outputs of a cell into one, in place.
+
+    How a kernel batches a cell's prints into stream messages depends on timing (a loop
+    that prints under load arrives in more pieces), so without this two executions can
+    store different splits of the same text.
+    """
+    for cell in nb.cells:
+        merged = []
+        for out in cell.get("outputs", []):
+            if (merged and out.output_type == "stream" and merged[-1].output_type == "stream"
+                    and merged[-1].name == out.name):
+                merged[-1].text += out.text
+            else:
+                merged.append(out)
+        if cell.cell_type == "code":
+            cell.outputs = merged
 
 
 def _has_widgets(nb) -> bool:
