@@ -187,6 +187,18 @@ def canvas_image(locator) -> str:
     return locator.locator("canvas").first.evaluate("c => c.toDataURL()")
 
 
+def settled_image(locator, timeout: float = 10.0) -> str:
+    """The figure's pixels once two reads 300 ms apart agree (the first draw may still be arriving)."""
+    deadline, last = time.monotonic() + timeout, canvas_image(locator)
+    while time.monotonic() < deadline:
+        time.sleep(0.3)
+        now = canvas_image(locator)
+        if now == last:
+            return now
+        last = now
+    pytest.fail(f"the ipympl figure kept changing for {timeout:.0f} s before any input")
+
+
 def drag_slider(page, slider, dx: float):
     """A real mouse drag of a noUiSlider handle by ``dx`` pixels."""
     handle = slider.locator(".noUi-handle").first
@@ -248,7 +260,7 @@ def test_notebook01_widgets_render_and_respond_in_jupyterlab(nb01):
     assert box and box["width"] > 300 and box["height"] > 200, f"ipympl canvas too small: {box}"
     readout = sliders.nth(1).locator(".widget-readout")
     html = cell.locator(".widget-html").last
-    before = (readout.inner_text(), html.inner_text(), canvas_image(figure))
+    before = (readout.inner_text(), html.inner_text(), settled_image(figure))
     assert before[0] == "70" and "(1.190, 2.225)" in before[1], before[:2]
     page.screenshot(path=SHOTS / "lab_01_before.png")
     drag_slider(page, sliders.nth(1), -60)
@@ -295,7 +307,7 @@ def _present(page):
     slider = slide.locator(".widget-slider").first
     figure = slide.locator(".jupyter-matplotlib")
     readout = slider.locator(".widget-readout")
-    before = (readout.inner_text(), canvas_image(figure))
+    before = (readout.inner_text(), settled_image(figure))
     page.screenshot(path=SHOTS / "deck_live_01_explorer.png")
     drag_slider(page, slider, 40)
     wait_changed(lambda: readout.inner_text(), before[0], "the slider readout on the slide")
@@ -319,13 +331,14 @@ def test_click_to_target_canvas_responds_to_a_real_click(browser, lab):
             fig.scroll_into_view_if_needed()
             canvas = fig.locator("canvas").last
             box = canvas.bounding_box()
-            before = canvas_image(fig)
+            before = settled_image(fig)
             page.mouse.click(box["x"] + box["width"] * 0.62, box["y"] + box["height"] * 0.38)
             deadline = time.monotonic() + 8
             while time.monotonic() < deadline and canvas_image(fig) == before:
                 time.sleep(0.1)
             if canvas_image(fig) != before:
                 changed.append(i)
+                settled_image(fig)
                 page.screenshot(path=SHOTS / "lab_06_after_click.png")
                 break
         assert changed, "a real click on notebook 06's ipympl canvases changed none of them"
