@@ -31,6 +31,7 @@ import urllib.request
 from pathlib import Path
 
 import pytest
+from playwright import sync_api as playwright_api   # pinned in environment.txt; its own browser is never used
 
 import nbtools
 import present
@@ -53,7 +54,6 @@ SETTINGS = {
 }
 TEXT_REPR = re.compile(r"^\s*(HBox|VBox|Box|FloatSlider|IntSlider|Canvas|Output|FKExplorer|\w+Explorer)\(", re.M)
 
-playwright_api = pytest.importorskip("playwright.sync_api", reason="playwright is pinned in environment.txt")
 
 
 # ---------------------------------------------------------------------------- fixtures
