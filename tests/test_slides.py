@@ -93,3 +93,41 @@ def test_presentation_copy_only_drops_the_continue_markers():
         else:
             assert a.metadata == b.metadata
     assert any(c.metadata.get("slideshow", {}).get("slide_type") == "-" for c in nb.cells)   # nb untouched
+
+
+@pytest.mark.parametrize("command", ["lab", "present"])
+def test_lab_and_present_commands_start_jupyterlab_on_the_right_folder(command, tmp_path):
+    """README's `bash tools/course lab` and the live-slides `bash tools/course present` really start."""
+    import os
+    import secrets
+    import signal
+    import socket
+    import subprocess
+    import time
+    import urllib.request
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    token = secrets.token_hex(8)
+    env = {**os.environ, "JUPYTERLAB_SETTINGS_DIR": str(tmp_path / "s"), "JUPYTERLAB_WORKSPACES_DIR": str(tmp_path / "w"),
+           "JUPYTER_CONFIG_DIR": str(tmp_path / "c")}
+    proc = subprocess.Popen(["bash", str(nbtools.ROOT / "tools" / "course"), command, "--no-browser", "--ip=127.0.0.1",
+                             f"--port={port}", "--port-retries=0", f"--ServerApp.token={token}"],
+                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
+    try:
+        deadline, status = time.monotonic() + 60, None
+        while time.monotonic() < deadline and proc.poll() is None:
+            try:
+                url = f"http://127.0.0.1:{port}/api/contents/01_two_worlds.ipynb?content=0&token={token}"
+                with urllib.request.urlopen(url, timeout=2) as r:
+                    status = r.status
+                    break
+            except OSError:
+                time.sleep(0.25)
+        assert status == 200, f"tools/course {command} did not serve notebook 01: " + (
+            proc.stderr.read().decode()[-2000:] if proc.poll() is not None else "no answer in 60 s")
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGTERM)
+        proc.wait(timeout=15)
