@@ -398,8 +398,7 @@ def test_static_decks_fit_1280x720_offline(browser):
                                    ".some(m => m && m.slide && m.isReady && m.isReady())", timeout=20_000)
             page.wait_for_function("() => window.MathJax && MathJax.Hub && MathJax.Hub.queue.pending === 0 "
                                    "&& !MathJax.Hub.queue.running", timeout=20_000)
-            if "widgets" in deck.read_text(encoding="utf-8")[:20000] or page.locator(
-                    "script[type='application/vnd.jupyter.widget-view+json']").count():
+            if page.locator("script[type='application/vnd.jupyter.widget-view+json']").count():
                 page.wait_for_selector(".widget-slider", state="attached", timeout=20_000)
                 assert page.locator("text=Error displaying widget").count() == 0, deck.name
             page.wait_for_timeout(300)
@@ -409,6 +408,16 @@ def test_static_decks_fit_1280x720_offline(browser):
             page.evaluate("() => Object.values(requirejs.s.contexts._.defined).find(m => m && m.slide).slide(0, 0)")
             page.screenshot(path=SHOTS / f"static_{deck.stem}.png")
             assert errors == [], f"{deck.name}: JavaScript errors {errors[:3]}"
+            if deck == decks[0]:
+                # the check can fail: a too-tall block and a too-long code line on the first slide
+                page.evaluate("""() => { const s = Object.values(requirejs.s.contexts._.defined)
+                    .find(m => m && m.slide).getSlide(0, 0);
+                    const d = document.createElement('div'); d.style.height = '900px'; s.prepend(d);
+                    const p = document.createElement('pre'); p.style.overflowX = 'auto';
+                    p.textContent = 'x = 1  # ' + 'long '.repeat(80); s.append(p); }""")
+                planted = deck_overflows(page)
+                assert planted and planted[0].startswith("slide 0.0") and "> 720" in planted[0] \
+                    and "too wide" in planted[0], planted
             page.close()
     finally:
         ctx.close()
