@@ -47,11 +47,12 @@ def test_prev_and_next_links(k):
         assert (p.name in targets) == (j != k)      # contents: every other notebook
     nxt = nb.cells[nav.next_cell_index(nb, NOTEBOOKS[k].name)]
     if k + 1 < len(NOTEBOOKS):
+        assert top.source.splitlines()[1].endswith(f"]({NOTEBOOKS[k + 1].name}) →")
         assert NOTEBOOKS[k + 1].name in nav.links(nxt.source)
         assert nav.links(nxt.source).count(NOTEBOOKS[k + 1].name) == 1, "Next link duplicated"
     if k > 0:
         assert NOTEBOOKS[k - 1].name in nav.links(nxt.source)
-        assert top.source.index(NOTEBOOKS[k - 1].name) < top.source.index("|")
+        assert top.source.splitlines()[1].startswith(f"← [{NOTEBOOKS[k - 1].name[:2]} · ")
 
 
 def _fake_course(tmp_path, n=3):
