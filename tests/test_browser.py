@@ -72,6 +72,17 @@ def browser():
         b.close()
 
 
+def _own_group_and_die_with_parent() -> None:
+    """In the server's child process: a process group of its own (stopped as one, by its PID),
+    and SIGTERM when the test process dies, so a killed test run leaves no server behind."""
+    os.setsid()
+    try:
+        import ctypes
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)   # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -99,7 +110,7 @@ def lab(tmp_path_factory):
         [sys.executable, "-m", "jupyterlab", "--no-browser", "--allow-root", "--ip=127.0.0.1", f"--port={port}",
          "--port-retries=0", f"--ServerApp.token={token}", f"--ServerApp.root_dir={root}",
          "--LabApp.expose_app_in_browser=True"],
-        cwd=tmp, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+        cwd=tmp, env=env, stdout=log, stderr=subprocess.STDOUT, preexec_fn=_own_group_and_die_with_parent)
     base = f"http://127.0.0.1:{port}"
     try:
         deadline = time.monotonic() + 60

@@ -95,6 +95,18 @@ def test_presentation_copy_only_drops_the_continue_markers():
     assert any(c.metadata.get("slideshow", {}).get("slide_type") == "-" for c in nb.cells)   # nb untouched
 
 
+def _die_with_parent() -> None:
+    """In the child: its own process group (stopped by its PID), SIGTERM if the test process dies."""
+    import ctypes
+    import os
+    import signal
+    os.setsid()
+    try:
+        ctypes.CDLL("libc.so.6").prctl(1, signal.SIGTERM)   # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
 @pytest.mark.parametrize("command", ["lab", "present"])
 def test_lab_and_present_commands_start_jupyterlab_on_the_right_folder(command, tmp_path):
     """README's `bash tools/course lab` and the live-slides `bash tools/course present` really start."""
@@ -114,7 +126,7 @@ def test_lab_and_present_commands_start_jupyterlab_on_the_right_folder(command, 
            "JUPYTER_CONFIG_DIR": str(tmp_path / "c")}
     proc = subprocess.Popen(["bash", str(nbtools.ROOT / "tools" / "course"), command, "--no-browser", "--ip=127.0.0.1",
                              f"--port={port}", "--port-retries=0", f"--ServerApp.token={token}"],
-                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
+                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, preexec_fn=_die_with_parent)
     try:
         deadline, status = time.monotonic() + 60, None
         while time.monotonic() < deadline and proc.poll() is None:
