@@ -81,9 +81,7 @@ def execute(path: Path, output: Path | None = None, timeout: int = 600) -> Path:
     client = NotebookClient(nb, timeout=timeout, kernel_name="python3", store_widget_state=True, record_timing=False,
                             resources={"metadata": {"path": str(path.parent)}})
     client.execute()
-    for cell in nb.cells:
-        if cell.cell_type == "code":
-            cell.outputs = _coalesce_streams(cell.outputs)
+    coalesce_streams(nb)
     if not _has_widgets(nb):
         nb.metadata.pop("widgets", None)
     output = output or path
@@ -91,16 +89,23 @@ def execute(path: Path, output: Path | None = None, timeout: int = 600) -> Path:
     return output
 
 
-def _coalesce_streams(outputs: list) -> list:
-    """Join consecutive stdout (or stderr) chunks: how a print is split into messages depends on timing."""
-    merged: list = []
-    for out in outputs:
-        if (out.output_type == "stream" and merged and merged[-1].output_type == "stream"
-                and merged[-1].name == out.name):
-            merged[-1].text += out.text
-        else:
-            merged.append(out)
-    return merged
+def coalesce_streams(nb) -> None:
+    """Merge consecutive stdout (or stderr) outputs of a cell into one, in place.
+
+    How a kernel batches a cell's prints into stream messages depends on timing (a loop
+    that prints under load arrives in more pieces), so without this two executions can
+    store different splits of the same text.
+    """
+    for cell in nb.cells:
+        merged = []
+        for out in cell.get("outputs", []):
+            if (merged and out.output_type == "stream" and merged[-1].output_type == "stream"
+                    and merged[-1].name == out.name):
+                merged[-1].text += out.text
+            else:
+                merged.append(out)
+        if cell.cell_type == "code":
+            cell.outputs = merged
 
 
 def _has_widgets(nb) -> bool:

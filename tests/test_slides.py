@@ -1,0 +1,145 @@
+"""Static slide decks: every notebook exports to a reveal.js deck that needs no network.
+
+The decks are built once (``tools/slides.py``, into the git-ignored ``build/slides/``; a deck
+already built from the same notebook is reused) and checked here without a browser; the
+browser test (tests/test_browser.py) opens them at 1280x720 and checks that nothing overflows.
+"""
+
+import re
+
+import nbformat
+import pytest
+
+import nbtools
+import present
+import slides
+
+NOTEBOOKS = nbtools.notebook_paths()
+
+
+@pytest.fixture(scope="module")
+def decks():
+    return dict(zip(NOTEBOOKS, slides.build(NOTEBOOKS, force=False)))
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_deck_needs_no_network(path, decks):
+    deck = decks[path]
+    html = deck.read_text(encoding="utf-8")
+    refs = slides.deck_references(html)
+    # what nbconvert would otherwise fetch from CDNs is referenced, locally
+    for needed in ("reveal.js", "require.js", "jquery", "MathJax.js", "reveal.css"):
+        assert any(needed in r for r in refs), (needed, refs)
+    if "widgets" in nbformat.read(path, as_version=4).metadata:
+        assert any("embed-amd.js" in r for r in refs)
+        assert (deck.parent / "jupyter-matplotlib.js").exists()
+    assert slides.offline_problems(deck) == []
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_deck_follows_the_slideshow_metadata(path, decks):
+    nb = nbformat.read(path, as_version=4)
+    html = decks[path].read_text(encoding="utf-8")
+    kinds = [c.metadata.get("slideshow", {}).get("slide_type", "-") for c in nb.cells]
+    slides_and_subslides = sum(k in ("slide", "subslide") for k in kinds)
+    # every slide/subslide is a <section> of its own (reveal nests subslides in a section per slide)
+    leaf_sections = len(re.findall(r"<section\b", html)) - kinds.count("slide")
+    assert leaf_sections == slides_and_subslides
+    assert html.count('<aside class="notes">') == kinds.count("notes")
+    assert f"width: {slides.SLIDE_SIZE[0]}" in html and f"height: {slides.SLIDE_SIZE[1]}" in html
+    # links to other notebooks point at their decks
+    assert not re.search(r'href="\d\d_[a-z0-9_]+\.ipynb', html)
+
+
+def test_offline_check_can_fail(tmp_path, decks):
+    deck = next(iter(decks.values()))
+    html = deck.read_text(encoding="utf-8")
+    bad = deck.parent / "broken-test.slides.html"
+    try:
+        bad.write_text(html.replace('src="vendor/requirejs/require.js"',
+                                    'src="https://cdnjs.cloudflare.com/ajax/libs/require.js/2.1.10/require.min.js"')
+                           .replace("vendor/jquery/dist/jquery.min.js", "vendor/jquery/dist/jquery-missing.js")
+                           .replace("</head>", "<style>@import url(https://fonts.googleapis.com/css?family=Lato);"
+                                                "</style></head>"), encoding="utf-8")
+        problems = "\n".join(slides.offline_problems(bad))
+    finally:
+        bad.unlink()
+    assert "remote reference: https://cdnjs.cloudflare.com" in problems
+    assert "missing local file: vendor/jquery/dist/jquery-missing.js" in problems
+    assert "remote import in an inline style: https://fonts.googleapis.com" in problems
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_hide_input_shows_only_the_output_in_the_deck(path, decks):
+    nb = nbformat.read(path, as_version=4)
+    html = decks[path].read_text(encoding="utf-8")
+    cells = [c for c in re.split(r'(?=<div class="jp-Cell )', html) if c.startswith('<div class="jp-Cell jp-CodeCell')]
+    assert len(cells) == sum(c.cell_type == "code" for c in nb.cells if c.metadata["slideshow"]["slide_type"] != "skip")
+    for chunk in cells:
+        hidden = f"celltag_{slides.HIDE_INPUT_TAG}" in chunk.split(">", 1)[0]
+        assert ("jp-InputArea" in chunk) != hidden
+
+
+def test_presentation_copy_only_drops_the_continue_markers():
+    nb = nbformat.read(NOTEBOOKS[0], as_version=4)
+    live = present.live_copy(nb)
+    assert [c.source for c in live.cells] == [c.source for c in nb.cells]
+    for a, b in zip(nb.cells, live.cells):
+        kind = a.metadata.get("slideshow", {}).get("slide_type")
+        if kind == "-":
+            assert "slide_type" not in b.metadata.get("slideshow", {})
+            assert {k: v for k, v in a.metadata.items() if k != "slideshow"} == \
+                   {k: v for k, v in b.metadata.items() if k != "slideshow"}
+        else:
+            assert a.metadata == b.metadata
+    assert any(c.metadata.get("slideshow", {}).get("slide_type") == "-" for c in nb.cells)   # nb untouched
+
+
+def _die_with_parent() -> None:
+    """In the child: its own process group (stopped by its PID), SIGTERM if the test process dies."""
+    import ctypes
+    import os
+    import signal
+    os.setsid()
+    try:
+        ctypes.CDLL("libc.so.6").prctl(1, signal.SIGTERM)   # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
+@pytest.mark.parametrize("command", ["lab", "present"])
+def test_lab_and_present_commands_start_jupyterlab_on_the_right_folder(command, tmp_path):
+    """README's `bash tools/course lab` and the live-slides `bash tools/course present` really start."""
+    import os
+    import secrets
+    import signal
+    import socket
+    import subprocess
+    import time
+    import urllib.request
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    token = secrets.token_hex(8)
+    env = {**os.environ, "JUPYTERLAB_SETTINGS_DIR": str(tmp_path / "s"), "JUPYTERLAB_WORKSPACES_DIR": str(tmp_path / "w"),
+           "JUPYTER_CONFIG_DIR": str(tmp_path / "c")}
+    proc = subprocess.Popen(["bash", str(nbtools.ROOT / "tools" / "course"), command, "--no-browser", "--ip=127.0.0.1",
+                             f"--port={port}", "--port-retries=0", f"--ServerApp.token={token}"],
+                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, preexec_fn=_die_with_parent)
+    try:
+        deadline, status = time.monotonic() + 60, None
+        while time.monotonic() < deadline and proc.poll() is None:
+            try:
+                url = f"http://127.0.0.1:{port}/api/contents/01_two_worlds.ipynb?content=0&token={token}"
+                with urllib.request.urlopen(url, timeout=2) as r:
+                    status = r.status
+                    break
+            except OSError:
+                time.sleep(0.25)
+        assert status == 200, f"tools/course {command} did not serve notebook 01: " + (
+            proc.stderr.read().decode()[-2000:] if proc.poll() is not None else "no answer in 60 s")
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGTERM)
+        proc.wait(timeout=15)
