@@ -153,6 +153,9 @@ class Explorer:
                                        layout=widgets.Layout(align_items="center"))
 
     def _repr_mimebundle_(self, **kwargs):
+        # Rendering the canvas once stores its picture in the widget state, so a static
+        # export (HTML, slides) shows the figure even though the canvas sits in a layout.
+        self.figure.canvas._repr_mimebundle_(**kwargs)
         return self.widget._repr_mimebundle_(**kwargs)
 
     def close(self) -> None:

@@ -63,7 +63,7 @@ class FKExplorer(Explorer):
         self._trail_xy: list[np.ndarray] = []
         self.animate(*self.arm_artist.artists, self.trail)
         self.sliders = [angle_slider(f"θ{i + 1}", np.degrees(v)) for i, v in enumerate(q0)]
-        self.readout = widgets.HTML(layout=widgets.Layout(width="320px"))
+        self.readout = widgets.HTML(layout=widgets.Layout(width="380px"))
         self._watch(*self.sliders)
         self._layout("Joint angles (degrees)", *self.sliders, self.readout)
         self._update()
