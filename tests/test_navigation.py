@@ -30,10 +30,7 @@ def test_readme_index_lists_every_notebook_and_nothing_else():
 
 
 def test_no_broken_links():
-    planned = nav.planned_notebooks()
-    assert {"02_geometric_ik.ipynb", "09_spatial_arm.ipynb"} <= planned | {p.name for p in NOTEBOOKS}
-    existing = {p.name for p in NOTEBOOKS}
-    bad = nav.broken_links(README) + [b for p in NOTEBOOKS for b in nav.broken_links(p, planned - existing)]
+    bad = nav.broken_links(README) + [b for p in NOTEBOOKS for b in nav.broken_links(p)]
     assert bad == []
 
 
@@ -109,7 +106,6 @@ def test_broken_links_and_bad_notebooks_are_caught(tmp_path):
     assert nav.broken_links(paths[1]) == ["02_t2.ipynb cell 2: link to ../docs/lecture.pdf#page=3 (no such file)"]
     assert nav.broken_links(paths[0]) == ["01_t1.ipynb cell 0: link to t2.ipynb (no such file)"
                                          .replace("cell 0", f"cell {nav.next_cell_index(nbformat.read(paths[0], as_version=4), 'x')}")]
-    assert nav.broken_links(paths[0], {"t2.ipynb"}) == []
     nb.cells = [c for c in nb.cells if not c.source.startswith("## Next")]
     nbformat.write(nb, paths[1])
     with pytest.raises(ValueError, match="no markdown cell starting with '## Next'"):

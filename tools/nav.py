@@ -162,11 +162,8 @@ def links(text: str) -> list[str]:
     return [t for _, t in LINK.findall(text)] + re.findall(r'href="([^"]+)"', text)
 
 
-def broken_links(path: Path, allowed_missing: set[str] = frozenset()) -> list[str]:
-    """Relative links of a notebook (or markdown file) whose target file does not exist.
-
-    ``allowed_missing``: file names that may be linked before they exist (planned notebooks).
-    """
+def broken_links(path: Path) -> list[str]:
+    """Relative links of a notebook (or markdown file) whose target file does not exist."""
     if path.suffix == ".ipynb":
         nb = nbformat.read(path, as_version=4)
         texts = [(f"cell {i}", c.source) for i, c in enumerate(nb.cells) if c.cell_type == "markdown"]
@@ -178,14 +175,9 @@ def broken_links(path: Path, allowed_missing: set[str] = frozenset()) -> list[st
             if re.match(r"^([a-z][a-z0-9+.-]*:|#)", target, re.I):
                 continue                      # http:, mailto:, in-page anchors
             file = target.split("#")[0]
-            if not (path.parent / file).exists() and Path(file).name not in allowed_missing:
+            if not (path.parent / file).exists():
                 bad.append(f"{path.name} {where}: link to {target} (no such file)".replace("  ", " "))
     return bad
-
-
-def planned_notebooks(readme: Path = README) -> set[str]:
-    """Notebook names README lists as *(planned)*: links to them may exist before they do."""
-    return set(re.findall(r"notebooks/(\d\d_[a-z0-9_]+\.ipynb)`?\s*\*\(planned\)\*", readme.read_text(encoding="utf-8")))
 
 
 def main(argv: list[str]) -> int:
