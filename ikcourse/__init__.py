@@ -4,11 +4,21 @@ Importing the package does nothing but define names: no plotting settings are ch
 nothing is printed, nothing is downloaded. Submodules, one concept each:
 
 * :mod:`ikcourse.arm` – :class:`PlanarArm`: forward kinematics, joint positions, Jacobians.
-* :mod:`ikcourse.symbolic` – the same formulas derived with sympy, and their lambdified versions.
-* :mod:`ikcourse.landscape` – the residual norm ‖F(θ)‖ over a grid of configurations.
-* :mod:`ikcourse.plotting` – drawing arms, workspaces and landscapes with matplotlib.
-* :mod:`ikcourse.widgets` – interactive explorers (ipywidgets + ipympl).
-* :mod:`ikcourse.exercises` – self-checking exercises.
+* :mod:`ikcourse.symbolic`, :mod:`ikcourse.transforms` – the same formulas derived with sympy
+  (sums of links, products of homogeneous transforms), lambdified; finite differences.
+* :mod:`ikcourse.geometric` – closed-form IK (2-link, 3-link with a tool angle), reachability.
+* :mod:`ikcourse.joint_errors` – joint-error propagation, covariance ellipses, Monte Carlo.
+* :mod:`ikcourse.singularity`, :mod:`ikcourse.wrist` – manipulability, rank, velocity
+  ellipses, left/right/SVD inverses; the 3-R wrist.
+* :mod:`ikcourse.solvers`, :mod:`ikcourse.methods`, :mod:`ikcourse.seeding`,
+  :mod:`ikcourse.redundancy` – :func:`solve` / :class:`IKResult`: Newton, transpose, pinv,
+  DLS, LM, joint limits, seeded restarts; null-space motion.
+* :mod:`ikcourse.trajectory`, :mod:`ikcourse.linearization` – time scalings, paths,
+  resolved-rate following; linearization of ODEs at an equilibrium.
+* :mod:`ikcourse.spatial` – a 6-DOF arm from a DH table (the PUMA 560), its Jacobian and IK branches.
+* :mod:`ikcourse.landscape`, :mod:`ikcourse.plotting` – ‖F(θ)‖ over a grid; drawing arms.
+* :mod:`ikcourse.widgets` – interactive explorers (ipywidgets + ipympl), one module each.
+* :mod:`ikcourse.exercises` – self-checking exercises, one module per notebook.
 """
 
 from ikcourse.arm import PlanarArm, wrap_angle
