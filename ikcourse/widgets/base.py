@@ -139,18 +139,14 @@ class Explorer:
             control.observe(self._on_change, names="value")
         self._update()
 
-    def _layout(self, *panel, stacked: bool = False) -> None:
-        """``self.widget``: the canvas beside (or above) a column of controls.
+    def _layout(self, *panel) -> None:
+        """``self.widget``: the canvas beside a column of controls (fits a 1280 x 720 slide).
 
         ``panel`` items are widgets, or strings that become bold headings.
         """
         items = [widgets.HTML(f"<b>{p}</b>") if isinstance(p, str) else p for p in panel]
-        controls = widgets.VBox(items)
-        if stacked:
-            self.widget = widgets.VBox([self.figure.canvas, controls])
-        else:
-            self.widget = widgets.HBox([self.figure.canvas, controls],
-                                       layout=widgets.Layout(align_items="center"))
+        self.widget = widgets.HBox([self.figure.canvas, widgets.VBox(items)],
+                                   layout=widgets.Layout(align_items="center"))
 
     def _repr_mimebundle_(self, **kwargs):
         # Rendering the canvas once stores its picture in the widget state, so a static

@@ -198,7 +198,7 @@ class ErrorEllipseExplorer(Explorer):
         self._watch(*self.angle_sliders, self.sigma_slider)
         self.readout = widgets.HTML(layout=widgets.Layout(width="330px"))
         self._layout("Joint angles (degrees)", *self.angle_sliders,
-                     "Encoder noise, every joint", self.sigma_slider, self.readout, stacked=True)
+                     "Encoder noise, every joint", self.sigma_slider, self.readout)
         self._update()
 
     @property
