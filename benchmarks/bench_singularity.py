@@ -9,7 +9,7 @@ are noisy; ratios vary less than absolute numbers).
   one vectorized call each (Jacobians included), against a Python loop of ``np.linalg.svd`` per
   configuration (timed on 5 000 configurations and scaled to the grid).
 * Explorer: one slider move of :class:`ikcourse.widgets.ellipse.EllipseExplorer` (artists updated
-  in place), and the same with a full Agg re-render (the explorer does not blit).
+  in place and blitted over the cached background, frame encoded), against a full Agg re-render.
 """
 
 from __future__ import annotations
@@ -67,7 +67,8 @@ def bench_explorer(repeats: int = 40) -> None:
 
     update_ms = median_ms(lambda: setattr(ex.sliders[1], "value", float(next(angles))), repeats)
     total_ms = median_ms(move, repeats)
-    print(f"ellipse explorer: slider callback {update_ms:.1f} ms, callback + Agg render {total_ms:.1f} ms")
+    print(f"ellipse explorer: slider move (blitted) {update_ms:.1f} ms, with a full Agg redraw "
+          f"{total_ms:.1f} ms ({update_ms / total_ms:.2f} x)")
 
 
 if __name__ == "__main__":

@@ -77,6 +77,7 @@ class EllipseExplorer(Explorer):
         ax.add_patch(self.ellipse)
         (self.major,) = ax.plot([], [], "-", color=COLORS["arm_alt"], lw=2, zorder=7)
         (self.minor,) = ax.plot([], [], "-", color=COLORS["ok"], lw=3, zorder=7)
+        self.animate(*self.arm_artist.artists, self.ellipse, self.major, self.minor)
         self.sliders = [angle_slider(f"θ{i + 1}", np.degrees(v)) for i, v in enumerate(q0)]
         self.readout = widgets.HTML(layout=widgets.Layout(width="320px"))
         self._watch(*self.sliders)
