@@ -72,3 +72,30 @@ def test_moves_after_the_first_draw_are_blitted_not_redrawn():
     buf = io.BytesIO()
     ex.figure.savefig(buf, format="png")
     assert buf.getvalue()[:8] == b"\x89PNG\r\n\x1a\n" and ex._background is None
+
+
+def _explorers():
+    from ikcourse.widgets.ellipse import EllipseExplorer
+    from ikcourse.widgets.ik2 import TwoLinkIKExplorer
+    from ikcourse.widgets.velocity import VelocityExplorer
+    arm = PlanarArm([2.0, 1.0])
+    return {
+        "fk": (lambda: FKExplorer(arm), lambda ex: ex.sliders[0]),
+        "ik2": (lambda: TwoLinkIKExplorer(arm), lambda ex: ex.sliders[0]),
+        "velocity": (lambda: VelocityExplorer(arm), lambda ex: ex.angle_sliders[0]),
+        "ellipse": (lambda: EllipseExplorer(arm), lambda ex: ex.sliders[0]),
+    }
+
+
+@pytest.mark.parametrize("name", ["fk", "ik2", "velocity", "ellipse"])
+def test_explorers_blit_after_the_first_draw(name):
+    make, control = _explorers()[name]
+    ex = make()
+    canvas = ex.figure.canvas
+    full_draws = []
+    canvas.mpl_connect("draw_event", lambda event: full_draws.append(event))
+    canvas.draw()
+    before = np.asarray(canvas.buffer_rgba()).copy()
+    control(ex).value = control(ex).value + 0.7 * (control(ex).max - control(ex).value)
+    assert len(full_draws) == 1, f"{name}: a move caused a full redraw"
+    assert not np.array_equal(before, np.asarray(canvas.buffer_rgba())), f"{name}: nothing changed"

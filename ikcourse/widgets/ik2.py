@@ -81,6 +81,8 @@ class TwoLinkIKExplorer(Explorer):
         self.banner = ax.text(0.5, 0.02, "", transform=ax.transAxes, ha="center", va="bottom",
                               fontsize=11, color="#B00020", zorder=7,
                               bbox=dict(boxstyle="round", fc="white", ec="#B00020", alpha=0.9))
+        self.animate(*(a for b in self.branches for a in b.artists), self.target_marker,
+                     self.nearest_marker, self.gap_line, self.banner)
         ax.legend(loc="upper left", fontsize=8, framealpha=0.9)
         lim = float(ax.get_xlim()[1])
         self.sliders = [

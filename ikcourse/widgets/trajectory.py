@@ -66,6 +66,7 @@ class TrajectoryScrubber(Explorer):
         ax.plot(d[:, 0], d[:, 1], "--", color=COLORS["target"], lw=1.5, label="desired path", zorder=2)
         self.arm_artist = ArmArtist(ax, arm, result.q[0])
         (self.trace,) = ax.plot([], [], "-", color=COLORS["tip"], lw=2.5, label="tip", zorder=4)
+        self.animate(*self.arm_artist.artists, self.trace)
         ax.legend(loc="lower left", fontsize=8)
         ax.set_title(f"law {result.law!r}: drag the time slider")
         K = result.q.shape[0] - 1

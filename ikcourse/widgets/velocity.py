@@ -150,6 +150,7 @@ class VelocityExplorer(Explorer):
         ax.set_title(f"ẋ = J θ̇   (arrows: {time_scale:g} s of motion)")
         self.arm_artist = ArmArtist(ax, arm, q0)
         self.arrows = VelocityArrows(ax, arm, q0, qdot0, time_scale=time_scale)
+        self.animate(*self.arm_artist.artists, self.arrows.columns, self.arrows.velocity)
 
         self.angle_sliders = [angle_slider(f"θ{i + 1}", np.degrees(v)) for i, v in enumerate(q0)]
         self.rate_sliders = [
