@@ -13,11 +13,11 @@ Design rules every explorer in the course follows:
 * Display an explorer by ending a cell with it (it has a ``_repr_mimebundle_``) or
   with ``display(explorer)``.
 
-Modules: :mod:`ikcourse.widgets.base` (``make_figure``, ``Explorer``, ``angle_slider``) and one
+Modules: :mod:`ikcourse.widgets.base` (``make_figure``, ``Explorer``, ``JointExplorer``, ``angle_slider``) and one
 module per explorer (:mod:`ikcourse.widgets.fk`: ``FKExplorer``, ...).
 """
 
-from ikcourse.widgets.base import Explorer, angle_slider, make_figure
+from ikcourse.widgets.base import Explorer, JointExplorer, angle_slider, make_figure
 from ikcourse.widgets.fk import FKExplorer
 
-__all__ = ["Explorer", "FKExplorer", "angle_slider", "make_figure"]
+__all__ = ["Explorer", "FKExplorer", "JointExplorer", "angle_slider", "make_figure"]

@@ -9,7 +9,11 @@ import sys
 import warnings
 
 import ipywidgets as widgets
+import numpy as np
 from matplotlib.figure import Figure
+from numpy.typing import ArrayLike
+
+from ikcourse._validate import as_float_array
 
 
 def _ipympl_classes():
@@ -157,6 +161,32 @@ class Explorer:
     def close(self) -> None:
         """Close the widgets and the canvas."""
         self.widget.close()
+
+
+class JointExplorer(Explorer):
+    """An explorer driven by one angle slider per joint: degrees on screen, radians in code.
+
+    Subclasses set ``self.arm`` and call :meth:`_joint_controls` after building the figure.
+    """
+
+    arm: object
+
+    def _joint_controls(self, q0: np.ndarray, *, readout_width: str = "340px") -> None:
+        """Make ``self.sliders`` (one per joint, from ``q0`` in radians) and ``self.readout``."""
+        self.sliders = [angle_slider(f"θ{i + 1}", np.degrees(v)) for i, v in enumerate(q0)]
+        self.readout = widgets.HTML(layout=widgets.Layout(width=readout_width))
+        self._watch(*self.sliders)
+        self._layout("Joint angles (degrees)", *self.sliders, self.readout)
+
+    @property
+    def q(self) -> np.ndarray:
+        """The current joint angles in radians, shape (n,)."""
+        return np.radians([s.value for s in self.sliders])
+
+    def set_q(self, q: ArrayLike) -> None:
+        """Move every slider at once to ``q`` (radians); one redraw."""
+        q = as_float_array(q, "q", last_dim=self.arm.n)
+        self._set_values(zip(self.sliders, np.degrees(q)))
 
 
 def angle_slider(description: str, value_deg: float = 0.0, *, limit: float = 180.0,

@@ -7,7 +7,6 @@ The ellipse at the tip is the set of tip velocities reachable with joint rates `
 
 from __future__ import annotations
 
-import ipywidgets as widgets
 import numpy as np
 from matplotlib.patches import Polygon
 from numpy.typing import ArrayLike
@@ -17,10 +16,10 @@ from ikcourse.arm import PlanarArm
 from ikcourse.plotting import COLORS, ArmArtist, draw_workspace, setup_workspace_axes
 from ikcourse.singularity import (SINGULAR_RTOL, condition_number, ellipse_points, is_singular,
                                   manipulability, velocity_ellipse)
-from ikcourse.widgets.base import Explorer, angle_slider, make_figure
+from ikcourse.widgets.base import JointExplorer, make_figure
 
 
-class EllipseExplorer(Explorer):
+class EllipseExplorer(JointExplorer):
     """Sliders move the arm; the velocity ellipse at the tip and the singularity measures follow.
 
     Parameters
@@ -78,16 +77,8 @@ class EllipseExplorer(Explorer):
         (self.major,) = ax.plot([], [], "-", color=COLORS["arm_alt"], lw=2, zorder=7)
         (self.minor,) = ax.plot([], [], "-", color=COLORS["ok"], lw=3, zorder=7)
         self.animate(*self.arm_artist.artists, self.ellipse, self.major, self.minor)
-        self.sliders = [angle_slider(f"θ{i + 1}", np.degrees(v)) for i, v in enumerate(q0)]
-        self.readout = widgets.HTML(layout=widgets.Layout(width="320px"))
-        self._watch(*self.sliders)
-        self._layout("Joint angles (degrees)", *self.sliders, self.readout)
+        self._joint_controls(q0, readout_width="320px")
         self._update()
-
-    @property
-    def q(self) -> np.ndarray:
-        """The current joint angles in radians, shape (n,)."""
-        return np.radians([s.value for s in self.sliders])
 
     @property
     def jacobian(self) -> np.ndarray:
@@ -98,11 +89,6 @@ class EllipseExplorer(Explorer):
     def axes(self) -> np.ndarray:
         """The current semi-axes ``(σ1, σ2)`` of the velocity ellipse (per 1 rad/s, unscaled)."""
         return velocity_ellipse(self.jacobian).axes
-
-    def set_q(self, q: ArrayLike) -> None:
-        """Move every slider at once to ``q`` (radians); one redraw."""
-        q = as_float_array(q, "q", last_dim=self.arm.n)
-        self._set_values(zip(self.sliders, np.degrees(q)))
 
     def _update(self) -> None:
         q = self.q

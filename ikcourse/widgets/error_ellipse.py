@@ -21,7 +21,7 @@ from ikcourse._validate import as_float_array, positive_float, positive_int
 from ikcourse.arm import PlanarArm
 from ikcourse.joint_errors import (coverage, ellipse_axes, ellipse_points, mahalanobis_sq, monte_carlo,
                                    tip_covariance)
-from ikcourse.plotting import COLORS, ArmArtist, draw_workspace, setup_workspace_axes
+from ikcourse.plotting import ArmArtist, draw_workspace, setup_workspace_axes
 from ikcourse.widgets.base import Explorer, angle_slider, make_figure
 
 #: Aspect ratio (minor / major) below which an ellipse is reported as degenerate (a segment).

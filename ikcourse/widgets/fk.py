@@ -2,17 +2,16 @@
 
 from __future__ import annotations
 
-import ipywidgets as widgets
 import numpy as np
 from numpy.typing import ArrayLike
 
 from ikcourse._validate import as_float_array
 from ikcourse.arm import PlanarArm
 from ikcourse.plotting import COLORS, ArmArtist, draw_workspace, setup_workspace_axes
-from ikcourse.widgets.base import Explorer, angle_slider, make_figure
+from ikcourse.widgets.base import JointExplorer, make_figure
 
 
-class FKExplorer(Explorer):
+class FKExplorer(JointExplorer):
     """Forward-kinematics explorer: a slider per joint, the arm and its tip readout.
 
     Parameters
@@ -62,26 +61,13 @@ class FKExplorer(Explorer):
         (self.trail,) = ax.plot([], [], ".", color=COLORS["tip"], ms=2, alpha=0.5, zorder=2)
         self._trail_xy: list[np.ndarray] = []
         self.animate(*self.arm_artist.artists, self.trail)
-        self.sliders = [angle_slider(f"θ{i + 1}", np.degrees(v)) for i, v in enumerate(q0)]
-        self.readout = widgets.HTML(layout=widgets.Layout(width="380px"))
-        self._watch(*self.sliders)
-        self._layout("Joint angles (degrees)", *self.sliders, self.readout)
+        self._joint_controls(q0, readout_width="380px")
         self._update()
-
-    @property
-    def q(self) -> np.ndarray:
-        """The current joint angles in radians, shape (n,)."""
-        return np.radians([s.value for s in self.sliders])
 
     @property
     def tip(self) -> np.ndarray:
         """The current tip position, shape (2,)."""
         return self.arm.fk(self.q)
-
-    def set_q(self, q: ArrayLike) -> None:
-        """Move every slider at once to ``q`` (radians); one redraw."""
-        q = as_float_array(q, "q", last_dim=self.arm.n)
-        self._set_values(zip(self.sliders, np.degrees(q)))
 
     def _update(self) -> None:
         q = self.q

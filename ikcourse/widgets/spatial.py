@@ -9,7 +9,6 @@
 
 from __future__ import annotations
 
-import ipywidgets as widgets
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.ticker import MaxNLocator
@@ -18,7 +17,7 @@ from numpy.typing import ArrayLike
 from ikcourse._validate import as_float_array, positive_float
 from ikcourse.plotting import COLORS
 from ikcourse.spatial import SpatialArm, puma560, rotation_vector
-from ikcourse.widgets.base import Explorer, angle_slider, make_figure
+from ikcourse.widgets.base import JointExplorer, make_figure
 
 #: Colours of the tool frame's x, y and z axes.
 FRAME_COLORS = ("#D55E00", "#009E73", "#0072B2")
@@ -131,7 +130,7 @@ class SpatialArmArtist:
             a.set_visible(visible)
 
 
-class SpatialExplorer(Explorer):
+class SpatialExplorer(JointExplorer):
     """Six joint sliders driving a 3-D arm, its tool frame and its manipulability.
 
     Parameters
@@ -173,26 +172,13 @@ class SpatialExplorer(Explorer):
         ax.set_title(arm.name or f"{arm.n}-joint arm")
         self.arm_artist = SpatialArmArtist(ax, arm, q0)
         self.animate(*self.arm_artist.artists)   # slider moves are blitted; a view rotation redraws all
-        self.sliders = [angle_slider(f"θ{i + 1}", np.degrees(v)) for i, v in enumerate(q0)]
-        self.readout = widgets.HTML(layout=widgets.Layout(width="340px"))
-        self._watch(*self.sliders)
-        self._layout("Joint angles (degrees)", *self.sliders, self.readout)
+        self._joint_controls(q0, readout_width="340px")
         self._update()
-
-    @property
-    def q(self) -> np.ndarray:
-        """The current joint angles in radians, shape (n,)."""
-        return np.radians([s.value for s in self.sliders])
 
     @property
     def pose(self) -> np.ndarray:
         """The current tool pose, a 4 x 4 homogeneous transform."""
         return self.arm.fk(self.q)
-
-    def set_q(self, q: ArrayLike) -> None:
-        """Move every slider at once to ``q`` (radians); one redraw."""
-        q = as_float_array(q, "q", last_dim=self.arm.n)
-        self._set_values(zip(self.sliders, np.degrees(q)))
 
     def _update(self) -> None:
         q = self.q

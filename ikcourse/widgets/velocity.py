@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike
 
 from ikcourse._validate import as_float_array, positive_float
 from ikcourse.arm import PlanarArm
-from ikcourse.plotting import COLORS, ArmArtist, draw_workspace, setup_workspace_axes
+from ikcourse.plotting import ArmArtist, draw_workspace, setup_workspace_axes
 from ikcourse.widgets.base import Explorer, angle_slider, make_figure
 
 #: One colour per joint's column (Okabe-Ito, distinct from the arm's blue and the tip's orange).
