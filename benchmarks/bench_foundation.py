@@ -17,7 +17,6 @@ these machines are noisy; absolute numbers vary from run to run, ratios much les
 from __future__ import annotations
 
 import io
-import statistics
 import subprocess
 import sys
 import time
@@ -33,17 +32,9 @@ from ikcourse import PlanarArm  # noqa: E402
 from ikcourse.landscape import residual_landscape  # noqa: E402
 from ikcourse.plotting import ArmArtist, draw_workspace, setup_workspace_axes  # noqa: E402
 from ikcourse.widgets import FKExplorer  # noqa: E402
+from timing import median_ms  # noqa: E402  (benchmarks/timing.py)
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def median_ms(fn, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return 1e3 * statistics.median(times)
 
 
 def bench_explorer(repeats: int = 60) -> tuple[float, float]:

@@ -14,8 +14,6 @@ are noisy; ratios vary less than absolute numbers).
 
 from __future__ import annotations
 
-import statistics
-import time
 
 import matplotlib
 
@@ -25,15 +23,7 @@ import numpy as np  # noqa: E402
 from ikcourse import PlanarArm  # noqa: E402
 from ikcourse.singularity import condition_number, manipulability, smallest_singular_value  # noqa: E402
 from ikcourse.widgets.ellipse import EllipseExplorer  # noqa: E402
-
-
-def median_ms(fn, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return 1e3 * statistics.median(times)
+from timing import median_ms  # noqa: E402  (benchmarks/timing.py)
 
 
 def bench_measures(repeats: int = 5) -> None:

@@ -14,8 +14,6 @@ Medians over repeats measured in this one run, and ratios between them (these ma
 
 from __future__ import annotations
 
-import statistics
-import time
 
 import matplotlib
 
@@ -25,15 +23,7 @@ import numpy as np  # noqa: E402
 from ikcourse.solvers import solve  # noqa: E402
 from ikcourse.spatial import distinct_solutions, pose_vector, puma560, puma_closed_form  # noqa: E402
 from ikcourse.widgets.spatial import SpatialExplorer  # noqa: E402
-
-
-def median_ms(fn, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return 1e3 * statistics.median(times)
+from timing import median_ms  # noqa: E402  (benchmarks/timing.py)
 
 
 def main() -> None:
