@@ -82,11 +82,22 @@ def execute(path: Path, output: Path | None = None, timeout: int = 600) -> Path:
                             resources={"metadata": {"path": str(path.parent)}})
     client.execute()
     coalesce_streams(nb)
+    normalise_metadata(nb)
     if not _has_widgets(nb):
         nb.metadata.pop("widgets", None)
     output = output or path
     output.write_text(_stable_widget_ids(nb, path.stem), encoding="utf-8")
     return output
+
+
+def normalise_metadata(nb) -> None:
+    """Drop what only says which interpreter ran the notebook, in place.
+
+    The kernel reports ``language_info.version`` (e.g. "3.11.7"); the course supports
+    Python 3.11-3.13, and a notebook executed under any of them must be the same file.
+    JupyterLab fills the field in again when a student saves; nothing reads it.
+    """
+    nb.metadata.get("language_info", {}).pop("version", None)
 
 
 def coalesce_streams(nb) -> None:
