@@ -1,6 +1,6 @@
 """Benchmarks of the foundation: FK explorer callback, ‖F‖ heatmap, whole test command.
 
-Run: ``bash tools/course bench`` (all benchmarks) or ``.venv/bin/python benchmarks/bench_foundation.py``
+Run: ``python3 tools/course.py bench`` (all benchmarks) or ``.venv/bin/python benchmarks/bench_foundation.py``
 (add ``--with-tests`` to time the whole test command too; it takes a few minutes).
 
 Figures are medians over repeats measured in this one run, and ratios between them, because
@@ -74,7 +74,7 @@ def bench_heatmap(repeats: int = 15) -> float:
 
 def bench_test_command() -> float:
     t0 = time.perf_counter()
-    subprocess.run(["bash", "tools/course", "test", "-q"], cwd=ROOT, check=True,
+    subprocess.run([sys.executable, "tools/course.py", "test", "-q"], cwd=ROOT, check=True,
                    stdout=subprocess.DEVNULL)
     return time.perf_counter() - t0
 
@@ -88,7 +88,7 @@ def main(argv: list[str]) -> None:
     heat = bench_heatmap()
     print(f"‖F‖ heatmap 500 x 500 (median): {heat:.2f} ms   (goal <= 30 ms)")
     if "--with-tests" in argv:
-        print(f"whole test command (bash tools/course test): {bench_test_command():.1f} s")
+        print(f"whole test command, main pass (python3 tools/course.py test -q): {bench_test_command():.1f} s")
 
 
 if __name__ == "__main__":

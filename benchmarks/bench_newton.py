@@ -1,6 +1,6 @@
 """Benchmarks of notebook 06: batched Newton-Raphson, the ‖F‖ heatmap, the basins map.
 
-Run: ``.venv/bin/python benchmarks/bench_newton.py`` (or ``bash tools/course bench``).
+Run: ``.venv/bin/python benchmarks/bench_newton.py`` (or ``python3 tools/course.py bench``).
 
 Figures are medians over repeats measured in this one run, and ratios between them, because
 these machines are noisy (2 shared cores); absolute numbers vary from run to run, ratios less.

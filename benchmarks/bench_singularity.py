@@ -1,6 +1,6 @@
 """Benchmarks of notebook 05's code: singularity measures over a grid, the ellipse explorer's callback.
 
-Run: ``bash tools/course bench`` (all benchmarks) or ``.venv/bin/python benchmarks/bench_singularity.py``.
+Run: ``python3 tools/course.py bench`` (all benchmarks) or ``.venv/bin/python benchmarks/bench_singularity.py``.
 
 Figures are medians over repeats measured in this one run, and ratios between them (these machines
 are noisy; ratios vary less than absolute numbers).

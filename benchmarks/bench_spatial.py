@@ -1,6 +1,6 @@
 """Benchmarks of the spatial arm (notebook 09): batched FK and Jacobian, all IK branches, the explorer.
 
-Run: ``bash tools/course bench`` (all benchmarks) or ``.venv/bin/python benchmarks/bench_spatial.py``.
+Run: ``python3 tools/course.py bench`` (all benchmarks) or ``.venv/bin/python benchmarks/bench_spatial.py``.
 
 Medians over repeats measured in this one run, and ratios between them (these machines are noisy).
 

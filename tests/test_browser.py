@@ -12,7 +12,7 @@
 JupyterLab serves a temporary COPY of the notebooks with isolated settings (autosave off,
 no windowing, no news), on 127.0.0.1 with a token; every non-loopback request is blocked.
 Screenshots go to build/screenshots/. Every wait is bounded; the server is stopped by PID.
-`bash tools/course test` installs Debian's chromium when it is missing.
+`python3 tools/course.py test` installs Debian's chromium when it is missing.
 """
 
 from __future__ import annotations
@@ -38,6 +38,7 @@ import present
 import slides
 
 ROOT = nbtools.ROOT
+pytestmark = pytest.mark.once      # starts servers and a browser: main pass only
 CHROMIUM = Path(os.environ.get("IKCOURSE_CHROMIUM", "/usr/bin/chromium"))
 SHOTS = ROOT / "build" / "screenshots"
 NOTEBOOKS = nbtools.notebook_paths()
@@ -61,7 +62,7 @@ TEXT_REPR = re.compile(r"^\s*(HBox|VBox|Box|FloatSlider|IntSlider|Canvas|Output|
 def browser():
     if not CHROMIUM.exists():
         pytest.fail(f"{CHROMIUM} not found: the browser test needs Debian's chromium "
-                    "(bash tools/course test installs it; or: apt-get update && apt-get install -y chromium)")
+                    "(python3 tools/course.py test installs it on Linux with apt-get; or: apt-get update && apt-get install -y chromium; elsewhere set IKCOURSE_CHROMIUM)")
     with playwright_api.sync_playwright() as p:
         try:
             b = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS, timeout=30_000)
@@ -97,7 +98,7 @@ def lab(tmp_path_factory):
     root.mkdir()
     for nb in NOTEBOOKS:
         shutil.copy(nb, root / nb.name)
-    present.build([p for p in NOTEBOOKS if p.name == NB01], root / "live")   # what tools/course present serves
+    present.build([p for p in NOTEBOOKS if p.name == NB01], root / "live")   # what tools/course.py present serves
     settings = tmp / "settings"
     for rel, value in SETTINGS.items():
         (settings / rel).parent.mkdir(parents=True, exist_ok=True)

@@ -16,7 +16,7 @@ README = ROOT / "README.md"
 
 def test_navigation_is_up_to_date():
     stale = [str(p.relative_to(ROOT)) for p in nav.stale()]
-    assert stale == [], f"navigation is stale in {stale}: run bash tools/course nav (then tools/course execute)"
+    assert stale == [], f"navigation is stale in {stale}: run python3 tools/course.py nav (then tools/course execute)"
 
 
 def test_readme_index_lists_every_notebook_and_nothing_else():

@@ -61,3 +61,27 @@ def test_importing_the_package_does_nothing():
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout == "" and proc.stderr == ""
+
+
+def test_every_pin_has_wheels_for_each_supported_python_and_platform():
+    """tools/wheels.py resolved environment.txt from wheels only, for Python 3.11-3.14 on Windows,
+    macOS (arm64, x86_64) and Linux; its report must be of the current pins (it takes minutes,
+    so it is stored: after changing a pin run `python tools/wheels.py --write`)."""
+    import wheels
+    report = (ROOT / "tools" / "wheels-report.txt").read_text().splitlines()
+    assert report[0].endswith(wheels.requirements_hash()), (
+        "environment.txt changed since tools/wheels-report.txt was written: run python tools/wheels.py --write")
+    rows = [ln for ln in report[1:-1]]
+    assert len(rows) == len(wheels.PYTHONS) * len(wheels.PLATFORMS)
+    assert all(ln.startswith("ok ") for ln in rows), [ln for ln in rows if not ln.startswith("ok ")]
+    import course
+    assert {tuple(map(int, py.split("."))) for py in wheels.PYTHONS} == set(course.SUPPORTED)
+
+
+def test_nothing_a_user_runs_needs_bash():
+    """tools/ and benchmarks/ call no shell scripts and no GNU tools (only .ci/run, CI's, is bash)."""
+    for path in [*(ROOT / "tools").glob("*.py"), *(ROOT / "benchmarks").glob("*.py")]:
+        text = path.read_text()
+        for bad in ('"bash"', "'bash'", "sha256sum", "shell=True", '"sed"', '"cut"'):
+            assert bad not in text, f"{path.name} uses {bad}"
+    assert (ROOT / "tools" / "course").read_text().count("\n") <= 3     # the alias only forwards

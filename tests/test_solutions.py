@@ -20,6 +20,7 @@ import solutions
 
 ROOT = nbtools.ROOT
 NOTEBOOKS = nbtools.notebook_paths()
+pytestmark = pytest.mark.once      # executes every solutions copy: main pass only
 
 
 @pytest.fixture(scope="module")

@@ -10,7 +10,7 @@ jupyterlab-slideshow 0.3.4 only treats a *missing* slide_type as "continue" and 
 a "-" cell on any slide: the FK explorer, every figure and most code would vanish from the
 live deck. The copy (git-ignored ``build/live/``) is the notebook with those ``"-"`` entries
 removed and nothing else changed, so it is always generated, never edited.
-``bash tools/course present`` writes the copies and opens JupyterLab on them.
+``python3 tools/course.py present`` writes the copies and opens JupyterLab on them.
 """
 
 from __future__ import annotations
