@@ -236,3 +236,15 @@ def test_a_port_in_use_makes_jupyterlab_take_the_next_free_one(tmp_path):
             assert f"{port} is already in use" in log.read_text()
         finally:
             _stop(proc)
+
+
+def test_courselib_doctests_and_second_python_choice():
+    import doctest
+    assert doctest.testmod(courselib).failed == 0
+    found = courselib.second_python((3, 11))
+    if found is not None:                     # here pyenv has 3.12 and 3.13: the newest is chosen
+        exe, version = found
+        assert version[:2] in courselib.SUPPORTED and version[:2] > (3, 11)
+        others = [courselib.python_version(p) for p in courselib.candidate_pythons()]
+        assert version == max(v for v in others if v and v[:2] in courselib.SUPPORTED)
+    assert courselib.second_python(max(courselib.SUPPORTED)) is None

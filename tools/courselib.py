@@ -259,8 +259,19 @@ def candidate_pythons() -> list[Path]:
             found.append(exe)
     if IS_WINDOWS and shutil.which("py"):
         out = subprocess.run(["py", "-0p"], capture_output=True, text=True, timeout=60)
-        found += [Path(m) for m in re.findall(r"(\S+python\.exe)", out.stdout)]
+        found += py_launcher_pythons(out.stdout)
     return found
+
+
+def py_launcher_pythons(listing: str) -> list:
+    r"""The interpreters in the output of Windows' ``py -0p`` (paths may contain spaces).
+
+    >>> py_launcher_pythons(" -V:3.13 *  C:\\Program Files\\Python313\\python.exe\n -V:3.11  C:\\Py\\python.exe")
+    [PureWindowsPath('C:/Program Files/Python313/python.exe'), PureWindowsPath('C:/Py/python.exe')]
+    """
+    from pathlib import PureWindowsPath
+    hits = (re.search(r"([A-Za-z]:\\.*python\.exe)\s*$", line, re.I) for line in listing.splitlines())
+    return [PureWindowsPath(h.group(1)) for h in hits if h]
 
 
 def second_python(main_version: tuple[int, int]) -> tuple[Path, tuple[int, int, int]] | None:
