@@ -17,18 +17,12 @@ Screenshots go to build/screenshots/. Every wait is bounded; the server is stopp
 
 from __future__ import annotations
 
-import json
 import os
 import re
 import secrets
 import shutil
-import signal
-import socket
-import subprocess
 import sys
 import time
-import urllib.request
-from pathlib import Path
 
 import pytest
 from playwright import sync_api as playwright_api   # pinned in environment.txt; its own browser is never used
@@ -36,57 +30,26 @@ from playwright import sync_api as playwright_api   # pinned in environment.txt;
 import nbtools
 import present
 import slides
+from browserkit import (RUN_ALL, assert_widgets_rendered, canvas_image, check_fk_explorer, close_notebook,
+                        drag_slider, free_port, launch_chromium, new_context, settled_image,
+                        start_server, stop_server, wait_changed, wait_http, wait_notebook_open,
+                        write_lab_settings)
 
 ROOT = nbtools.ROOT
-CHROMIUM = Path(os.environ.get("IKCOURSE_CHROMIUM", "/usr/bin/chromium"))
 SHOTS = ROOT / "build" / "screenshots"
 NOTEBOOKS = nbtools.notebook_paths()
 NB01 = "01_two_worlds.ipynb"
 NB06 = "06_newton_raphson.ipynb"
-ARGS = ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--disable-background-networking",
-        "--disable-component-update", "--disable-sync", "--no-first-run"]
-OFFLINE = re.compile(r"^https?://(?!127\.0\.0\.1[:/])")
-SETTINGS = {
-    "@jupyterlab/notebook-extension/tracker.jupyterlab-settings": {"windowingMode": "none"},
-    "@jupyterlab/docmanager-extension/plugin.jupyterlab-settings": {"autosave": False},
-    "@jupyterlab/apputils-extension/notification.jupyterlab-settings": {"fetchNews": "false",
-                                                                         "checkForUpdates": False},
-}
-TEXT_REPR = re.compile(r"^\s*(HBox|VBox|Box|FloatSlider|IntSlider|Canvas|Output|FKExplorer|\w+Explorer)\(", re.M)
-
 
 
 # ---------------------------------------------------------------------------- fixtures
 @pytest.fixture(scope="module")
 def browser():
-    if not CHROMIUM.exists():
-        pytest.fail(f"{CHROMIUM} not found: the browser test needs Debian's chromium "
-                    "(bash tools/course test installs it; or: apt-get update && apt-get install -y chromium)")
     with playwright_api.sync_playwright() as p:
-        try:
-            b = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS, timeout=30_000)
-        except Exception as exc:
-            pytest.fail(f"Chromium ({CHROMIUM}) did not start: {exc}")
+        b = launch_chromium(p)
         SHOTS.mkdir(parents=True, exist_ok=True)
         yield b
         b.close()
-
-
-def _own_group_and_die_with_parent() -> None:
-    """In the server's child process: a process group of its own (stopped as one, by its PID),
-    and SIGTERM when the test process dies, so a killed test run leaves no server behind."""
-    os.setsid()
-    try:
-        import ctypes
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)   # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
-        pass
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 @pytest.fixture(scope="module")
@@ -98,70 +61,25 @@ def lab(tmp_path_factory):
     for nb in NOTEBOOKS:
         shutil.copy(nb, root / nb.name)
     present.build([p for p in NOTEBOOKS if p.name == NB01], root / "live")   # what tools/course present serves
-    settings = tmp / "settings"
-    for rel, value in SETTINGS.items():
-        (settings / rel).parent.mkdir(parents=True, exist_ok=True)
-        (settings / rel).write_text(json.dumps(value))
+    settings = write_lab_settings(tmp / "settings")
     env = {**os.environ, "JUPYTERLAB_SETTINGS_DIR": str(settings),
            "JUPYTERLAB_WORKSPACES_DIR": str(tmp / "workspaces"), "JUPYTER_CONFIG_DIR": str(tmp / "config")}
-    port, token = _free_port(), secrets.token_hex(16)
-    log = (tmp / "lab.log").open("w")
-    proc = subprocess.Popen(
+    port, token = free_port(), secrets.token_hex(16)
+    proc = start_server(
         [sys.executable, "-m", "jupyterlab", "--no-browser", "--allow-root", "--ip=127.0.0.1", f"--port={port}",
          "--port-retries=0", f"--ServerApp.token={token}", f"--ServerApp.root_dir={root}",
          "--LabApp.expose_app_in_browser=True"],
-        cwd=tmp, env=env, stdout=log, stderr=subprocess.STDOUT, preexec_fn=_own_group_and_die_with_parent)
+        tmp / "lab.log", cwd=tmp, env=env)
     base = f"http://127.0.0.1:{port}"
     try:
-        deadline = time.monotonic() + 60
-        while True:
-            if proc.poll() is not None:
-                pytest.fail(f"JupyterLab exited ({proc.returncode}):\n{(tmp / 'lab.log').read_text()[-3000:]}")
-            try:
-                with urllib.request.urlopen(f"{base}/api/status?token={token}", timeout=2) as r:
-                    if r.status == 200:
-                        break
-            except OSError:
-                pass
-            if time.monotonic() > deadline:
-                pytest.fail(f"JupyterLab did not answer within 60 s:\n{(tmp / 'lab.log').read_text()[-3000:]}")
-            time.sleep(0.25)
+        wait_http(f"{base}/api/status?token={token}", proc, "JupyterLab", timeout=60)
         yield base, token
     finally:
-        os.killpg(proc.pid, signal.SIGTERM)          # the server and its kernels, by the server's PID
-        try:
-            proc.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait(timeout=5)
-        log.close()
+        stop_server(proc)                 # the server and its kernels, by the server's PID
 
 
 def _context(browser, **kw):
-    ctx = browser.new_context(viewport={"width": 1280, "height": 720}, **kw)
-    blocked: list[str] = []
-    ctx.route(OFFLINE, lambda route: (blocked.append(route.request.url), route.abort()))
-    ctx.set_default_timeout(20_000)
-    return ctx, blocked
-
-
-KERNEL_IDLE = """async () => {
-  const app = window.jupyterapp; await app.restored;
-  const w = app.shell.currentWidget; await w.context.ready; await w.sessionContext.ready;
-  const k = w.sessionContext.session.kernel; await k.info;
-  const t0 = Date.now();
-  while (k.status !== 'idle') { if (Date.now() - t0 > 30000) throw new Error('kernel not idle: ' + k.status);
-                                await new Promise(r => setTimeout(r, 100)); }
-  return k.status;
-}"""
-RUN_ALL = """async () => {
-  const app = window.jupyterapp;
-  await app.commands.execute('notebook:run-all-cells');
-  const k = app.shell.currentWidget.sessionContext.session.kernel; const t0 = Date.now();
-  while (k.status !== 'idle') { if (Date.now() - t0 > 60000) throw new Error('run-all did not finish');
-                                await new Promise(r => setTimeout(r, 100)); }
-  return app.shell.currentWidget.content.widgets.length;
-}"""
+    return new_context(browser, **kw)
 
 
 def open_notebook(browser, lab, name):
@@ -174,71 +92,9 @@ def open_notebook(browser, lab, name):
     # a workspace of its own, so this page does not restore notebooks another page opened
     workspace = re.sub(r"\W", "-", name) + "-" + secrets.token_hex(4)
     page.goto(f"{base}/lab/workspaces/{workspace}/tree/{name}?token={token}", wait_until="domcontentloaded")
-    page.wait_for_function("() => window.jupyterapp && window.jupyterapp.shell.currentWidget "
-                           "&& window.jupyterapp.shell.currentWidget.sessionContext "
-                           f"&& window.jupyterapp.shell.currentWidget.context.path === {json.dumps(name)}",
-                           timeout=30_000)
-    page.evaluate(KERNEL_IDLE)
-    assert page.locator(".jp-Dialog").count() == 0, page.locator(".jp-Dialog").inner_text()
+    wait_notebook_open(page, name, timeout=30_000)
     page.evaluate(RUN_ALL)
     return page, blocked, errors
-
-
-def close_notebook(page):
-    """Shut the page's kernel down (bounded) and close its browser context."""
-    try:
-        page.evaluate("() => Promise.race([window.jupyterapp.shell.currentWidget.sessionContext.shutdown(),"
-                      " new Promise(r => setTimeout(r, 5000))])")
-    finally:
-        page.context.close()
-
-
-def canvas_image(locator) -> str:
-    """The pixels of an ipympl figure (its first canvas) as a data URL."""
-    return locator.locator("canvas").first.evaluate("c => c.toDataURL()")
-
-
-def settled_image(locator, timeout: float = 10.0) -> str:
-    """The figure's pixels once two reads 300 ms apart agree (the first draw may still be arriving)."""
-    deadline, last = time.monotonic() + timeout, canvas_image(locator)
-    while time.monotonic() < deadline:
-        time.sleep(0.3)
-        now = canvas_image(locator)
-        if now == last:
-            return now
-        last = now
-    pytest.fail(f"the ipympl figure kept changing for {timeout:.0f} s before any input")
-
-
-def drag_slider(page, slider, dx: float):
-    """A real mouse drag of a noUiSlider handle by ``dx`` pixels."""
-    handle = slider.locator(".noUi-handle").first
-    handle.scroll_into_view_if_needed()
-    box = handle.bounding_box()
-    x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
-    page.mouse.move(x, y)
-    page.mouse.down()
-    for i in range(1, 11):
-        page.mouse.move(x + dx * i / 10, y)
-        page.wait_for_timeout(20)
-    page.mouse.up()
-
-
-def wait_changed(read, before, what: str, timeout: float = 10.0):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        now = read()
-        if now != before:
-            return now
-        time.sleep(0.1)
-    pytest.fail(f"{what} did not change within {timeout:.0f} s (still {str(before)[:120]!r})")
-
-
-def assert_widgets_rendered(page, where: str):
-    text = page.locator(where).inner_text()
-    assert "Error displaying widget" not in text, f"'Error displaying widget' in {where}"
-    reprs = [t for t in page.locator(f"{where} .jp-OutputArea-output").all_inner_texts() if TEXT_REPR.search(t)]
-    assert reprs == [], f"widgets shown as text reprs: {reprs[:3]}"
 
 
 # ---------------------------------------------------------------------------- 1 and 3: notebook 01
@@ -252,33 +108,11 @@ def nb01(browser, lab):
     assert blocked == [], f"requests to the outside world: {blocked[:5]}"
 
 
-def explorer_cell(page):
-    cell = page.locator(".jp-Notebook .jp-CodeCell").filter(has=page.locator(".widget-slider")).first
-    cell.wait_for(state="visible", timeout=20_000)
-    return cell
-
-
 def test_notebook01_widgets_render_and_respond_in_jupyterlab(nb01):
     page = nb01
-    assert_widgets_rendered(page, ".jp-Notebook")
     assert page.locator(".jp-Notebook .jp-OutputArea-output img[src^='data:image/png']").count() >= 3
-    cell = explorer_cell(page)
-    sliders = cell.locator(".widget-slider")
-    assert sliders.count() == 2, "the FK explorer of a 2-link arm has two joint sliders"
-    figure = cell.locator(".jupyter-matplotlib")
-    figure.wait_for(state="visible", timeout=20_000)
-    box = figure.locator("canvas").first.bounding_box()
-    assert box and box["width"] > 300 and box["height"] > 200, f"ipympl canvas too small: {box}"
-    readout = sliders.nth(1).locator(".widget-readout")
-    html = cell.locator(".widget-html").last
-    before = (readout.inner_text(), html.inner_text(), settled_image(figure))
-    assert before[0] == "70" and "(1.190, 2.225)" in before[1], before[:2]
-    page.screenshot(path=SHOTS / "lab_01_before.png")
-    drag_slider(page, sliders.nth(1), -60)
-    wait_changed(lambda: readout.inner_text(), before[0], "the θ2 slider readout")
-    wait_changed(lambda: html.inner_text(), before[1], "the tip readout")
-    wait_changed(lambda: canvas_image(figure), before[2], "the ipympl figure")
-    page.screenshot(path=SHOTS / "lab_01_after_drag.png")
+    seen = check_fk_explorer(page, SHOTS, prefix="lab_")
+    assert seen["readout"][0] == "70" and "(1.190, 2.225)" in seen["tip"][0], seen
 
 
 def test_live_slideshow_renders_a_slide_and_a_working_slider(browser, lab):
