@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import shutil
 import signal
 import socket
 import subprocess
@@ -34,18 +35,25 @@ SETTINGS = {
 }
 TEXT_REPR = re.compile(r"^\s*(HBox|VBox|Box|FloatSlider|IntSlider|Canvas|Output|FKExplorer|\w+Explorer)\(", re.M)
 
+# Every promise awaited in the page is raced against a timer: a JupyterLab that never answers fails
+# the test instead of hanging it (Playwright's evaluate has no timeout of its own).
+_BOUNDED = """const bounded = (p, ms, what) => Promise.race([p, new Promise((_, no) =>
+    setTimeout(() => no(new Error(what + ' did not finish within ' + ms / 1000 + ' s')), ms))]);"""
 KERNEL_IDLE = """async () => {
-  const app = window.jupyterapp; await app.restored;
-  const w = app.shell.currentWidget; await w.context.ready; await w.sessionContext.ready;
-  const k = w.sessionContext.session.kernel; await k.info;
+  """ + _BOUNDED + """
+  const app = window.jupyterapp; await bounded(app.restored, 30000, 'JupyterLab restore');
+  const w = app.shell.currentWidget; await bounded(w.context.ready, 30000, 'the notebook');
+  await bounded(w.sessionContext.ready, 30000, 'the kernel session');
+  const k = w.sessionContext.session.kernel; await bounded(k.info, 30000, 'the kernel info');
   const t0 = Date.now();
   while (k.status !== 'idle') { if (Date.now() - t0 > 30000) throw new Error('kernel not idle: ' + k.status);
                                 await new Promise(r => setTimeout(r, 100)); }
   return k.status;
 }"""
 RUN_ALL = """async () => {
+  """ + _BOUNDED + """
   const app = window.jupyterapp;
-  await app.commands.execute('notebook:run-all-cells');
+  await bounded(app.commands.execute('notebook:run-all-cells'), 120000, 'run-all-cells');
   const k = app.shell.currentWidget.sessionContext.session.kernel; const t0 = Date.now();
   while (k.status !== 'idle') { if (Date.now() - t0 > 60000) throw new Error('run-all did not finish');
                                 await new Promise(r => setTimeout(r, 100)); }
@@ -162,6 +170,19 @@ def log_tail(proc: subprocess.Popen, n: int = 3000) -> str:
         return "(no log)"
 
 
+def listening_addresses(pids) -> dict[int, set[str]]:
+    """pid -> the IP addresses its TCP sockets listen on (processes that are gone are left out)."""
+    import psutil
+    out = {}
+    for pid in pids:
+        try:
+            conns = psutil.Process(pid).net_connections(kind="inet")
+        except (psutil.NoSuchProcess, psutil.AccessDenied):
+            continue
+        out[pid] = {c.laddr.ip for c in conns if c.status == psutil.CONN_LISTEN}
+    return out
+
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -188,6 +209,22 @@ def wait_http(url: str, proc: subprocess.Popen, what: str, timeout: float = 60, 
         if time.monotonic() - t0 > timeout:
             pytest.fail(f"{what} did not answer {url} within {timeout:.0f} s:\n{log_tail(proc)}")
         time.sleep(0.25)
+
+
+def copy_working_tree(root: Path, dest: Path) -> Path:
+    """Copy the files of the git working tree ``root`` (tracked and new, nothing git-ignored: no .venv,
+    no build/) to ``dest``; returns ``dest``."""
+    proc = subprocess.run(["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"], cwd=root,
+                          capture_output=True, text=True, timeout=60)
+    if proc.returncode != 0:
+        pytest.fail(f"git ls-files failed in {root}: {proc.stderr.strip()}")
+    dest.mkdir(parents=True, exist_ok=True)
+    for rel in filter(None, proc.stdout.split("\0")):
+        src = root / rel
+        if src.is_file():                             # a deleted, not yet committed file is listed too
+            (dest / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, dest / rel)
+    return dest
 
 
 # ---------------------------------------------------------------------------- JupyterLab pages

@@ -41,8 +41,9 @@ import pytest
 
 import hubtools
 import nbtools
-from browserkit import (CHROMIUM, RUN_ALL, check_fk_explorer, free_port, launch_chromium, log_tail, new_context,
-                        start_server, stop_pids, stop_server, wait_http, wait_notebook_open, write_lab_settings)
+from browserkit import (CHROMIUM, RUN_ALL, check_fk_explorer, copy_working_tree, free_port, launch_chromium, listening_addresses,
+                        log_tail, new_context, start_server, stop_pids, stop_server, wait_http, wait_notebook_open,
+                        write_lab_settings)
 
 ROOT = nbtools.ROOT
 SHOTS = ROOT / "build" / "screenshots"
@@ -130,14 +131,7 @@ def git(*args: str, cwd: Path, timeout: float = 60) -> str:
 def make_course_repository(tmp: Path) -> tuple[Path, Path]:
     """A bare repository holding this working tree's files (tracked and new, nothing git-ignored),
     branch main, and the instructor's working clone of it."""
-    work = tmp / "instructor"
-    work.mkdir()
-    files = git("ls-files", "-z", "--cached", "--others", "--exclude-standard", cwd=ROOT).split("\0")
-    for rel in filter(None, files):
-        src = ROOT / rel
-        if src.is_file():
-            (work / rel).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(src, work / rel)
+    work = copy_working_tree(ROOT, tmp / "instructor")
     git("init", "-q", "-b", "main", cwd=work)
     git("add", "-A", cwd=work)
     git("commit", "-q", "-m", "The course", cwd=work)
@@ -388,6 +382,10 @@ def test_three_students_pull_the_course_and_keep_their_work_through_an_update(hu
             running = sorted(u["name"] for u in users for name, s in (u.get("servers") or {}).items() if s.get("ready"))
             assert running == sorted(STUDENTS), f"running servers according to the hub: {running}"
             hub["pids"].update(process_tree(hub["proc"].pid))
+            listening = listening_addresses([hub["proc"].pid, *hub["pids"]])
+            public = {pid: ips for pid, ips in listening.items() if ips - {"127.0.0.1"}}
+            assert public == {}, f"processes of the hub listen beyond 127.0.0.1: {public}"
+            assert sum(1 for ips in listening.values() if ips) >= 5, listening   # hub, proxy, three servers
             for user, (ctx, blocked, page) in sessions.items():
                 assert blocked == [], f"{user}'s browser asked the outside world for {blocked[:5]}"
                 ctx.close()
