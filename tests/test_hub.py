@@ -29,21 +29,18 @@ from __future__ import annotations
 import json
 import os
 import re
-import secrets
 import shutil
 import subprocess
-import sys
 import time
-import urllib.request
 from pathlib import Path
 
 import pytest
 
 import hubtools
 import nbtools
-from browserkit import (CHROMIUM, RUN_ALL, check_fk_explorer, copy_working_tree, free_port, launch_chromium, listening_addresses,
-                        log_tail, new_context, start_server, stop_pids, stop_server, wait_http, wait_notebook_open,
-                        write_lab_settings)
+from browserkit import (CHROMIUM, RUN_ALL, check_fk_explorer, copy_working_tree, launch_chromium,
+                        listening_addresses, log_tail, new_context, wait_notebook_open, write_lab_settings)
+from hubkit import BIN, LocalHub
 
 ROOT = nbtools.ROOT
 SHOTS = ROOT / "build" / "screenshots"
@@ -54,7 +51,6 @@ EXERCISE = "count = ...   # your answer"       # notebook 01's first exercise ce
 ANSWER = "count = 2   # student1: elbow up and elbow down\nnb01.check_solution_count(count)"
 NEW_FILE = "handouts/week2.md"                 # what the instructor adds
 UPDATE_LINE = "*Update from the instructor: read the law-of-cosines proof before Thursday.*"
-BIN = Path(sys.executable).parent              # the course venv's scripts (jupyterhub-singleuser)
 GIT_ENV = {"GIT_CONFIG_NOSYSTEM": "1", "GIT_AUTHOR_NAME": "Instructor", "GIT_AUTHOR_EMAIL": "instructor@example.org",
            "GIT_COMMITTER_NAME": "Instructor", "GIT_COMMITTER_EMAIL": "instructor@example.org"}
 
@@ -157,95 +153,25 @@ def instructor_update(work: Path) -> str:
 
 
 # ---------------------------------------------------------------------------- the hub
-HUB_CONFIG = """\
-# written by tests/test_hub.py
-import json
-s = json.loads({settings!r})
-c.JupyterHub.ip = "127.0.0.1"
-c.JupyterHub.port = s["port"]
-c.JupyterHub.hub_ip = "127.0.0.1"
-c.JupyterHub.hub_port = s["hub_port"]
-c.ConfigurableHTTPProxy.api_url = "http://127.0.0.1:%d" % s["proxy_api_port"]
-c.ConfigurableHTTPProxy.command = [s["proxy"]]
-c.ConfigurableHTTPProxy.pid_file = s["tmp"] + "/proxy.pid"
-c.JupyterHub.db_url = "sqlite:///" + s["tmp"] + "/jupyterhub.sqlite"
-c.JupyterHub.cookie_secret_file = s["tmp"] + "/cookie_secret"
-c.JupyterHub.pid_file = s["tmp"] + "/hub.pid"
-c.JupyterHub.authenticator_class = "dummy"
-c.DummyAuthenticator.password = s["password"]
-c.Authenticator.allow_all = True
-c.JupyterHub.spawner_class = "simple"
-c.SimpleLocalProcessSpawner.home_dir_template = s["tmp"] + "/home/{{username}}"
-c.Spawner.ip = "127.0.0.1"
-c.Spawner.cmd = [s["singleuser"]]
-c.Spawner.args = s["args"]
-c.Spawner.default_url = "/lab"
-c.Spawner.environment = s["environment"]
-c.Spawner.start_timeout = 90
-c.Spawner.http_timeout = 90
-c.JupyterHub.services = [{{"name": "ikcourse-test", "api_token": s["token"]}}]
-c.JupyterHub.load_roles = [{{"name": "ikcourse-test", "services": ["ikcourse-test"],
-                            "scopes": ["list:users", "read:users", "read:servers", "admin:servers"]}}]
-"""
-
-
-def hub_api(base: str, token: str, path: str, method: str = "GET"):
-    req = urllib.request.Request(f"{base}/hub/api{path}", method=method, headers={"Authorization": f"token {token}"})
-    with urllib.request.urlopen(req, timeout=10) as r:
-        body = r.read()
-    return json.loads(body) if body else None
-
-
-def process_tree(pid: int) -> list[int]:
-    import psutil
-    try:
-        return [p.pid for p in psutil.Process(pid).children(recursive=True)]
-    except psutil.NoSuchProcess:
-        return []
-
-
 @pytest.fixture(scope="module")
 def hub(tmp_path_factory):
-    """A running JupyterHub: dict(base, token, password, tmp, homes, bare, work, timings)."""
+    """A running :class:`hubkit.LocalHub` with the instructor's repository (``hub.bare``, ``hub.work``)."""
     proxy = require_hub_components()
     t0 = time.monotonic()
     tmp = tmp_path_factory.mktemp("hub")
-    bare, work = make_course_repository(tmp)
+    h = LocalHub(tmp, proxy, lab_args=["--LabApp.expose_app_in_browser=True"])
+    h.bare, h.work = make_course_repository(tmp)
     for user in STUDENTS:                                # the lab settings a test needs, in each home
-        write_lab_settings(tmp / "home" / user / ".jupyter" / "lab" / "user-settings")
-    import matplotlib
-    settings = {
-        "tmp": str(tmp), "port": free_port(), "hub_port": free_port(), "proxy_api_port": free_port(),
-        "proxy": str(proxy), "password": secrets.token_hex(8), "token": secrets.token_hex(16),
-        "singleuser": shutil.which("jupyterhub-singleuser", path=str(BIN)),
-        "args": ["--LabApp.expose_app_in_browser=True"] + (["--allow-root"] if os.name != "nt" and os.geteuid() == 0 else []),
-        "environment": {"PATH": str(BIN) + os.pathsep + os.environ.get("PATH", ""),
-                        "MPLCONFIGDIR": matplotlib.get_configdir(),     # its font cache is built already
-                        "GIT_CONFIG_NOSYSTEM": "1"},
-    }
-    config = tmp / "jupyterhub_config.py"
-    config.write_text(HUB_CONFIG.format(settings=json.dumps(settings)), encoding="utf-8")
-    proc = start_server([sys.executable, "-m", "jupyterhub", "-f", str(config)], tmp / "hub.log", cwd=tmp,
-                        env={**os.environ, "PATH": str(BIN) + os.pathsep + os.environ.get("PATH", "")})
-    base = f"http://127.0.0.1:{settings['port']}"
-    pids: set[int] = set()
-    info = {"base": base, "token": settings["token"], "password": settings["password"], "tmp": tmp,
-            "homes": {u: tmp / "home" / u for u in STUDENTS}, "bare": bare, "work": work, "proc": proc,
-            "pids": pids, "timings": {}}
+        write_lab_settings(h.home(user) / ".jupyter" / "lab" / "user-settings")
+    h.timings = {}
     try:
-        wait_http(f"{base}/hub/api/", proc, "JupyterHub (through configurable-http-proxy)", timeout=60)
-        info["timings"]["hub ready"] = time.monotonic() - t0
-        yield info
+        h.start()
+        h.timings["hub ready"] = time.monotonic() - t0
+        yield h
     finally:
-        pids.update(process_tree(proc.pid))             # proxy, single-user servers, kernels
-        try:                                            # ask the hub first: it stops servers and proxy on SIGTERM
-            stop_server(proc, timeout=30)
-        finally:
-            stop_pids(pids)
-            import psutil
-            left = [p for p in pids if psutil.pid_exists(p) and psutil.Process(p).status() != psutil.STATUS_ZOMBIE]
-            print(f"hub test: {len(pids)} processes under the hub stopped; timings {info['timings']}")
-            assert left == [], f"processes left running after the hub test: {left}"
+        left = h.stop()
+        print(f"hub test: {len(h.pids)} processes under the hub stopped")
+        assert left == [], f"processes left running after the hub test: {left}"
 
 
 # ---------------------------------------------------------------------------- the class
@@ -255,7 +181,7 @@ def login_and_follow(ctx, hub, user: str, link: str):
     page.goto(link, wait_until="domcontentloaded")
     if "/hub/login" in page.url:
         page.locator("input[name=username]").fill(user)
-        page.locator("input[name=password]").fill(hub["password"])
+        page.locator("input[name=password]").fill(hub.password)
         page.locator("#login_submit, form [type=submit]").first.click()
     return page
 
@@ -267,7 +193,7 @@ def wait_landed(page, hub, user: str, timeout: float = 120_000):
         page.wait_for_url(url, timeout=timeout, wait_until="domcontentloaded")
     except Exception:
         pytest.fail(f"{user} did not land on {NB01} within {timeout / 1000:.0f} s; the page is {page.url}:\n"
-                    f"{page.locator('body').inner_text()[-1500:]}\nhub log:\n{log_tail(hub['proc'])}")
+                    f"{page.locator('body').inner_text()[-1500:]}\nhub log:\n{log_tail(hub.proc)}")
     wait_notebook_open(page, f"{TARGET}/{NB01}", timeout=60_000)
 
 
@@ -322,8 +248,8 @@ def wait_for(predicate, what: str, timeout: float = 20):
 
 def test_three_students_pull_the_course_and_keep_their_work_through_an_update(hub):
     from playwright import sync_api as playwright_api
-    base, timings, t0 = hub["base"], hub["timings"], time.monotonic()
-    link = hubtools.nbgitpuller_link(base, hub["bare"].as_uri(), branch="main")
+    base, timings, t0 = hub.base, hub.timings, time.monotonic()
+    link = hubtools.nbgitpuller_link(base, hub.bare.as_uri(), branch="main")
     SHOTS.mkdir(parents=True, exist_ok=True)
     with playwright_api.sync_playwright() as p:
         browser = launch_chromium(p)
@@ -336,25 +262,25 @@ def test_three_students_pull_the_course_and_keep_their_work_through_an_update(hu
             for user, (ctx, blocked, page) in sessions.items():
                 wait_landed(page, hub, user)
                 timings[f"{user} on notebook 01"] = time.monotonic() - t0
-                hub["pids"].update(process_tree(hub["proc"].pid))
-                clone = hub["homes"][user] / TARGET
+                hub.remember()
+                clone = hub.home(user) / TARGET
                 assert (clone / ".git").is_dir() and (clone / NB01).is_file(), f"{user} has no own clone in {clone}"
                 page.evaluate(RUN_ALL)
                 check_fk_explorer(page, SHOTS, prefix=f"hub_{user}_")
             timings["three ran notebook 01 and dragged"] = time.monotonic() - t0
-            clones = {hub["homes"][u] / TARGET for u in STUDENTS}
+            clones = {hub.home(u) / TARGET for u in STUDENTS}
             assert len(clones) == 3 and all(git("rev-parse", "HEAD", cwd=c).strip() ==
-                                            git("rev-parse", "HEAD", cwd=hub["work"]).strip() for c in clones)
+                                            git("rev-parse", "HEAD", cwd=hub.work).strip() for c in clones)
 
             # 2. student1 answers an exercise and saves; keeps a file of their own; the instructor pushes an update
             ctx, blocked, page = sessions["student1"]
             answer_exercise(page)
-            mine = hub["homes"]["student1"] / TARGET / NB01
+            mine = hub.home("student1") / TARGET / NB01
             wait_for(lambda: saved_source(mine, "count = ") == ANSWER, "student1's answer was not saved to disk")
-            own = hub["homes"]["student1"] / TARGET / NEW_FILE
+            own = hub.home("student1") / TARGET / NEW_FILE
             own.parent.mkdir(parents=True, exist_ok=True)
             own.write_text("my own notes for week 2\n", encoding="utf-8")
-            commit = instructor_update(hub["work"])
+            commit = instructor_update(hub.work)
 
             # 3. student1 follows the link again (a fresh tab): the answer stayed, the update arrived
             page.close()
@@ -362,7 +288,7 @@ def test_three_students_pull_the_course_and_keep_their_work_through_an_update(hu
             again.goto(link, wait_until="domcontentloaded")
             wait_landed(again, hub, "student1")
             sessions["student1"] = (ctx, blocked, again)
-            clone = hub["homes"]["student1"] / TARGET
+            clone = hub.home("student1") / TARGET
             assert saved_source(mine, "count = ") == ANSWER, "student1's answer was lost by the pull"
             in_browser = again.evaluate(f"() => window.jupyterapp.shell.currentWidget.content.widgets"
                                         f"[{exercise_index(again)}].model.sharedModel.getSource()")
@@ -374,15 +300,15 @@ def test_three_students_pull_the_course_and_keep_their_work_through_an_update(hu
                     if f.read_text(encoding="utf-8") == "my own notes for week 2\n"]
             assert kept, f"student1's own {NEW_FILE} is gone: {sorted(f.name for f in (clone / 'handouts').iterdir())}"
             for user in ("student2", "student3"):          # the others did not pull yet: still the first commit
-                assert UPDATE_LINE not in (hub["homes"][user] / TARGET / NB02).read_text(encoding="utf-8")
+                assert UPDATE_LINE not in (hub.home(user) / TARGET / NB02).read_text(encoding="utf-8")
             timings["update pulled"] = time.monotonic() - t0
 
             # 4. the hub's REST API: three running servers
-            users = hub_api(base, hub["token"], "/users")
+            users = hub.api("/users")
             running = sorted(u["name"] for u in users for name, s in (u.get("servers") or {}).items() if s.get("ready"))
             assert running == sorted(STUDENTS), f"running servers according to the hub: {running}"
-            hub["pids"].update(process_tree(hub["proc"].pid))
-            listening = listening_addresses([hub["proc"].pid, *hub["pids"]])
+            hub.remember()
+            listening = listening_addresses([hub.proc.pid, *hub.pids])
             public = {pid: ips for pid, ips in listening.items() if ips - {"127.0.0.1"}}
             assert public == {}, f"processes of the hub listen beyond 127.0.0.1: {public}"
             assert sum(1 for ips in listening.values() if ips) >= 5, listening   # hub, proxy, three servers
