@@ -156,6 +156,9 @@ def instructor_update(work: Path) -> str:
 @pytest.fixture(scope="module")
 def hub(tmp_path_factory):
     """A running :class:`hubkit.LocalHub` with the instructor's repository (``hub.bare``, ``hub.work``)."""
+    if os.name == "nt":
+        pytest.skip("JupyterHub does not run on Windows (its documentation says so): "
+                    "the hub test runs on Linux and macOS; the rest of the suite runs here")
     proxy = require_hub_components()
     t0 = time.monotonic()
     tmp = tmp_path_factory.mktemp("hub")
