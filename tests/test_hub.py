@@ -182,10 +182,10 @@ def login_and_follow(ctx, hub, user: str, link: str):
     """A page of ``user`` that followed ``link``, logging in through the hub's form on the way."""
     page = ctx.new_page()
     page.goto(link, wait_until="domcontentloaded")
-    if "/hub/login" in page.url:
-        page.locator("input[name=username]").fill(user)
-        page.locator("input[name=password]").fill(hub.password)
-        page.locator("#login_submit, form [type=submit]").first.click()
+    assert "/hub/login" in page.url, f"a new browser following the link was not sent to the login form: {page.url}"
+    page.locator("input[name=username]").fill(user)
+    page.locator("input[name=password]").fill(hub.password)
+    page.locator("#login_submit, form [type=submit]").first.click()
     return page
 
 
