@@ -13,6 +13,8 @@ nothing is printed, nothing is downloaded. Submodules, one concept each:
 * :mod:`ikcourse.solvers`, :mod:`ikcourse.methods`, :mod:`ikcourse.seeding`,
   :mod:`ikcourse.redundancy` – :func:`solve` / :class:`IKResult`: Newton, transpose, pinv,
   DLS, LM, joint limits, seeded restarts; null-space motion.
+* :mod:`ikcourse.linesearch` – Newton with a backtracking (Armijo) line search on ½‖F‖²
+  (notebook 06: the cure for the full step's overshoot).
 * :mod:`ikcourse.trajectory`, :mod:`ikcourse.linearization` – time scalings, paths,
   resolved-rate following; linearization of ODEs at an equilibrium.
 * :mod:`ikcourse.spatial` – a 6-DOF arm from a DH table (the PUMA 560), its Jacobian and IK branches.

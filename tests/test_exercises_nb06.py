@@ -63,6 +63,29 @@ def test_convergence_order():
     assert nb06.check_convergence_order(3.5).status == "incorrect"
 
 
+def test_convergence_order_recognises_unusable_errors():
+    e = nb06.lecture_errors()
+    assert e[-1] <= nb06.rounding_floor() < e[-2]        # only the last error is at the floor
+    last_three = np.log(e[6] / e[5]) / np.log(e[5] / e[4])
+    assert 0.4 < last_three < 0.65                       # looks like 1/p, but is not
+    floor = nb06.check_convergence_order(last_three)
+    assert floor.status == "incorrect" and "rounding floor" in floor.message and "1/p" not in floor.message
+    assert "e2, e3, e4" in floor.message
+    first = nb06.check_convergence_order(np.log(e[2] / e[1]) / np.log(e[1] / e[0]))
+    assert first.status == "incorrect" and "uphill" in first.message
+    # a true 1/p from usable errors is still called 1/p
+    inverted = nb06.check_convergence_order(np.log(e[3] / e[2]) / np.log(e[4] / e[3]))
+    assert "1/p" in inverted.message
+    # every usable triple gives an accepted estimate
+    for k in (1, 2, 3):
+        assert nb06.check_convergence_order(nb06.order_estimates(e)[k]).correct
+
+
+def test_order_estimates_and_floor():
+    assert np.allclose(nb06.order_estimates([1e-1, 1e-2, 1e-4, 1e-8]), [2.0, 2.0])
+    assert nb06.rounding_floor(nb06.PlanarArm([1.0])) == pytest.approx(100 * np.finfo(float).eps)
+
+
 def test_two_steps_ahead():
     assert nb06.check_two_steps_ahead((1e-3) ** 4).correct
     assert "linear" in nb06.check_two_steps_ahead(1e-9).message

@@ -102,25 +102,90 @@ def lecture_errors() -> np.ndarray:
     return solve(LECTURE_ARM, LECTURE_TARGET, LECTURE_Q0).errors
 
 
+#: Exercise 3: the three errors the task asks for (before the rounding floor, after the uphill first step).
+ORDER_TRIPLE = (2, 3, 4)
+#: An error below this many ulps of the arm's reach is rounding noise, not a Newton error.
+ROUNDING_FLOOR_ULPS = 100.0
+
+
+def rounding_floor(arm: PlanarArm = LECTURE_ARM) -> float:
+    """The error level below which ‖F‖ is rounding noise: ``ROUNDING_FLOOR_ULPS · ε · reach``.
+
+    Examples
+    --------
+    >>> f"{rounding_floor():.1e}"
+    '8.9e-14'
+    """
+    return ROUNDING_FLOOR_ULPS * np.finfo(float).eps * float(np.sum(arm.lengths))
+
+
+def order_estimates(errors) -> np.ndarray:
+    """``p_k = log(e_{k+1}/e_k) / log(e_k/e_{k-1})`` for k = 1 … len(errors) − 2, shape (len − 2,).
+
+    Entry ``i`` uses the three errors ``e_i, e_{i+1}, e_{i+2}``.
+
+    Examples
+    --------
+    >>> order_estimates([1e-1, 1e-2, 1e-4, 1e-8]).round(3).tolist()
+    [2.0, 2.0]
+    """
+    e = np.asarray(errors, dtype=float)
+    return np.log(e[2:] / e[1:-1]) / np.log(e[1:-1] / e[:-2])
+
+
 def check_convergence_order(p) -> CheckResult:
-    """Exercise 3: the order of convergence estimated from ``lecture_errors()`` (near 2)."""
+    """Exercise 3: the order of convergence estimated from ``lecture_errors()`` (near 2).
+
+    The usable triples are the ones before the rounding floor and after the first step (which
+    went uphill, e1 > e0). A value that comes from a triple containing the last error (at the
+    rounding floor) or the first step is recognised and explained, as is 1/p.
+
+    Examples
+    --------
+    >>> e = lecture_errors()
+    >>> check_convergence_order(np.log(e[4] / e[3]) / np.log(e[3] / e[2])).correct
+    True
+    >>> print(check_convergence_order(np.log(e[6] / e[5]) / np.log(e[5] / e[4])).message)  # doctest: +ELLIPSIS
+    that estimate uses e6 = 7.7e-16, which is at the rounding floor ...
+    """
     e = lecture_errors()
-    measured = np.log(e[4] / e[3]) / np.log(e[3] / e[2])
+    floor = rounding_floor()
+    estimates = order_estimates(e)
+    triples = [(i, i + 1, i + 2) for i in range(len(estimates))]
+    at_floor = [any(e[j] <= floor for j in t) for t in triples]
+    uphill = [any(e[j] > e[j - 1] for j in t[1:]) for t in triples]
+    usable = [k for k in range(len(triples)) if not at_floor[k] and not uphill[k]]
+    recommended = ORDER_TRIPLE[0]
+    measured = estimates[recommended]
+
+    def names(t):
+        return ", ".join(f"e{j}" for j in t)
 
     def checker(a):
         value = float(a)
         if not np.isfinite(value):
             return False, "give a finite number."
+        for k in range(len(triples)):     # a value computed from an unusable triple
+            if (at_floor[k] or uphill[k]) and abs(value - estimates[k]) <= 0.005:
+                if at_floor[k]:
+                    j = max(j for j in triples[k] if e[j] <= floor)
+                    return False, (f"that estimate uses e{j} = {e[j]:.1e}, which is at the rounding floor "
+                                   f"(about {ROUNDING_FLOOR_ULPS:.0f} ulp of the reach, {floor:.0e}): there ‖F‖ is "
+                                   f"rounding noise, not C·e{j - 1}², so the ratio e{j}/e{j - 1} means nothing. "
+                                   f"Use three errors before the floor, e.g. {names(triples[recommended])}.")
+                return False, ("that estimate uses the first step, which went uphill (e1 > e0): "
+                               "the asymptotic law e_{k+1} ≈ C e_k^p only holds near the root. "
+                               f"Use {names(triples[recommended])}.")
         if abs(value - 2.0) <= 0.25:
-            return True, (f"Quadratic: p ≈ 2 (from e2, e3, e4 the estimate is {measured:.2f}); "
+            return True, (f"Quadratic: p ≈ 2 (from {names(triples[recommended])} the estimate is {measured:.2f}); "
                           "the number of correct digits doubles each step.")
         if abs(value - 1.0) <= 0.25:
             return False, ("p ≈ 1 is linear convergence. Use p ≈ log(e_{k+1}/e_k) / log(e_k/e_{k-1}) "
-                           "with the small errors near the end.")
-        if abs(value - 0.5) <= 0.15:
+                           "with the small errors before the rounding floor.")
+        if any(abs(value - 1.0 / estimates[k]) <= 0.01 for k in usable) or abs(value - 0.5) <= 0.05:
             return False, "that is 1/p: put the later ratio e_{k+1}/e_k in the numerator."
-        return False, (f"{value:.3g} is not the order. Take three consecutive small errors "
-                       "e_{k-1}, e_k, e_{k+1} and compute log(e_{k+1}/e_k) / log(e_k/e_{k-1}).")
+        return False, (f"{value:.3g} is not the order. Take three consecutive errors before the rounding "
+                       f"floor, e.g. {names(triples[recommended])}, and compute log(e_{{k+1}}/e_k) / log(e_k/e_{{k-1}}).")
     return run_check(p, checker)
 
 
