@@ -103,8 +103,8 @@ def setup_workspace_axes(ax: Axes, arm: PlanarArm, *, margin: float = 0.15,
     ax.set_xlim(-r, r)
     ax.set_ylim(-r, r)
     ax.set_aspect("equal")
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
     if grid:
         ax.grid(True, lw=0.5, alpha=0.4)
     ax.plot([0], [0], "s", color=COLORS["joint"], ms=9, zorder=2)
@@ -137,10 +137,12 @@ def draw_workspace(ax: Axes, arm: PlanarArm, *, label: str | None = "reachable w
 
 
 def plot_landscape(ax: Axes, landscape: Landscape, *, cmap: str = "viridis",
-                   colorbar: bool = True, degrees: bool = False) -> AxesImage:
+                   colorbar: bool = True, degrees: bool = False,
+                   colorbar_label: str = "‖F(θ)‖") -> AxesImage:
     """Draw ‖F(θ)‖ as a heatmap over the two swept joints.
 
-    Dark (low) is near a solution. Returns the image artist.
+    Dark (low) is near a solution. Returns the image artist. ``colorbar_label`` names the
+    colour bar (give the unit, e.g. "‖F(θ)‖ (m)" for a position task).
 
     Examples
     --------
@@ -161,5 +163,123 @@ def plot_landscape(ax: Axes, landscape: Landscape, *, cmap: str = "viridis",
     ax.set_xlabel(f"θ{i + 1}{unit}")
     ax.set_ylabel(f"θ{j + 1}{unit}")
     if colorbar and isinstance(ax.figure, Figure):
-        ax.figure.colorbar(im, ax=ax, label="‖F(θ)‖")
+        ax.figure.colorbar(im, ax=ax, label=colorbar_label)
     return im
+
+
+#: Pixels per inch of the figures a notebook stores (sharp on a projector; displayed at 100 dpi size).
+FIGURE_DPI = 150.0
+#: Key of the PNG output metadata that lists a figure's unlabelled axes (read by the hygiene check).
+UNLABELLED_KEY = "ikcourse_unlabelled_axes"
+
+
+def unlabelled_axes(fig: Figure) -> list[str]:
+    """Which axes of ``fig`` show tick labels without an axis label, e.g. ``["axes 1: y"]``.
+
+    An axis counts when it is visible and has tick labels; axes switched off (``ax.axis("off")``)
+    and axes whose ticks are hidden (shared axes, ``twinx``) are not asked for a label. A colour
+    bar needs a label on its long axis; 3-D axes need x, y and z.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> fig = Figure(); ax = fig.add_subplot()
+    >>> _ = ax.plot([0, 1], [0, 1]); _ = ax.set_xlabel("t (s)")
+    >>> unlabelled_axes(fig)
+    ['axes 1: y']
+    >>> _ = ax.set_ylabel("x (m)"); unlabelled_axes(fig)
+    []
+    """
+    fig.draw_without_rendering()
+    missing = []
+    for k, ax in enumerate(fig.axes, start=1):
+        if not ax.get_visible() or not getattr(ax, "_axis3don", ax.axison):   # 3-D axes keep axison False
+            continue
+        axes = [("x", ax.xaxis), ("y", ax.yaxis)]
+        if hasattr(ax, "zaxis"):
+            axes.append(("z", ax.zaxis))
+        is_colorbar = ax.get_label() == "<colorbar>"
+        names = []
+        for name, axis in axes:
+            shows_ticks = axis.get_visible() and (len(axes) == 3 or any(
+                t.get_visible() and t.get_text() for t in axis.get_ticklabels()))
+            if shows_ticks and not axis.get_label_text().strip():
+                names.append(name)
+        if is_colorbar:       # one long axis carries the label
+            long_axis = [n for n, a in axes if a.get_label_text().strip()]
+            names = [] if long_axis else (names[:1] or ["colour bar"])
+        if names:
+            what = "colour bar" if is_colorbar else f"axes {k}"
+            missing.append(f"{what}: {', '.join(names)}")
+    return missing
+
+
+def _png_at_dpi(fig: Figure, dpi: float):
+    """PNG of ``fig`` at ``dpi``, with width/height metadata so it displays at its usual size."""
+    import io
+    import struct
+    if not fig.axes and not fig.lines:
+        return None
+    from PIL import Image
+    buf = io.BytesIO()
+    fig.canvas.print_figure(buf, format="png", dpi=dpi, bbox_inches="tight",
+                            facecolor=fig.get_facecolor(), edgecolor=fig.get_edgecolor())
+    # a 256-colour palette (no dithering): a plot has few colours, so it looks the same and the
+    # 150-dpi file is smaller than the default 100-dpi RGBA one
+    image = Image.open(io.BytesIO(buf.getvalue())).convert("RGB")
+    palette = image.quantize(256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+    out = io.BytesIO()
+    palette.save(out, format="PNG", optimize=True)
+    data = out.getvalue()
+    width, height = struct.unpack(">II", data[16:24])
+    scale = fig.dpi / dpi
+    meta = {"width": int(round(width * scale)), "height": int(round(height * scale))}
+    missing = unlabelled_axes(fig)
+    if missing:
+        meta[UNLABELLED_KEY] = missing
+    return data, meta
+
+
+def sharp_figures(dpi: float = FIGURE_DPI, shell=None) -> bool:
+    """Store a notebook's inline figures at ``dpi`` (default 150), shown at their usual size.
+
+    Call it once in a notebook's import cell; importing :mod:`ikcourse.plotting` changes nothing.
+    Every inline figure is then rendered at ``dpi`` pixels per inch with width/height metadata of
+    its size at the figure's own dpi (as IPython's "retina" format does at 2×), so it is sharp on a
+    projector and no larger on a slide. The PNG metadata also lists the figure's axes that show
+    ticks without a label (:func:`unlabelled_axes`), which the hygiene check reports.
+
+    Parameters
+    ----------
+    dpi : float
+        Pixels per inch of the stored PNG.
+    shell : IPython shell, optional
+        Defaults to the running one.
+
+    Returns
+    -------
+    bool
+        True if registered, False outside IPython (then it does nothing).
+
+    Examples
+    --------
+    >>> sharp_figures()          # outside IPython: nothing to do
+    False
+    """
+    from functools import partial
+    from ikcourse._validate import positive_float
+    dpi = positive_float(dpi, "dpi")
+    if shell is None:
+        try:
+            from IPython import get_ipython
+        except ImportError:       # pragma: no cover - IPython is a dependency of the course
+            return False
+        shell = get_ipython()
+    if shell is None or not hasattr(shell, "display_formatter"):
+        return False
+    try:      # load the inline backend now, so its own PNG formatter is registered before ours
+        import matplotlib_inline.backend_inline  # noqa: F401
+    except ImportError:           # pragma: no cover
+        pass
+    shell.display_formatter.formatters["image/png"].for_type(Figure, partial(_png_at_dpi, dpi=dpi))
+    return True

@@ -75,6 +75,33 @@ def test_hygiene_catches_cleared_outputs_and_bad_order(tmp_path):
         assert expected in problems
 
 
+def test_hygiene_catches_unlabelled_axes_and_low_resolution_figures(tmp_path):
+    nb = nbformat.read(FIRST, as_version=4)
+    figures = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])
+               if str(o.get("data", {}).get("text/plain", "")).startswith("<Figure size")]
+    assert len(figures) >= 2
+    figures[0].metadata["image/png"][nbtools.UNLABELLED_KEY] = ["axes 1: y"]
+    del figures[1].metadata["image/png"]["width"]
+    problems = "\n".join(nbtools.hygiene_problems(_copy(tmp_path, nb)))
+    assert "unlabelled axes (axes 1: y)" in problems and "default resolution" in problems
+
+
+def test_sharp_figures_records_unlabelled_axes():
+    import matplotlib
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+    from ikcourse import plotting
+    fig = Figure(figsize=(4, 3))
+    ax = fig.add_subplot()
+    ax.plot([0, 1], [0, 1])
+    ax.set_xlabel("t (s)")
+    data, meta = plotting._png_at_dpi(fig, 150)
+    assert meta["width"] < 400 < 150 * 4 and meta[plotting.UNLABELLED_KEY] == ["axes 1: y"]
+    ax.set_ylabel("x (m)")
+    assert plotting.UNLABELLED_KEY not in plotting._png_at_dpi(fig, 150)[1]
+    assert plotting.UNLABELLED_KEY == nbtools.UNLABELLED_KEY
+
+
 def test_nbval_catches_an_edited_stored_number(tmp_path):
     nb = nbformat.read(FIRST, as_version=4)
     good = _copy(tmp_path, nb, "good.ipynb")

@@ -29,6 +29,8 @@ NOTEBOOK_GLOB = "notebooks/*.ipynb"
 SLIDE_TYPES = {"slide", "subslide", "fragment", "skip", "notes", "-"}
 WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
 IGNORE_TAG = "nbval-ignore-output"
+#: PNG metadata key written by ikcourse.plotting.sharp_figures for axes without labels.
+UNLABELLED_KEY = "ikcourse_unlabelled_axes"
 # Paths of this machine that must never reach a stored output.
 MACHINE_PATH = re.compile(r"(/work/|/root/|/home/|/tmp/|/usr/|/opt/|site-packages|[A-Za-z]:\\\\)")
 
@@ -131,7 +133,10 @@ def hygiene_problems(path: Path) -> list[str]:
     Checked: valid nbformat; a kernelspec; slideshow metadata on every cell; every code
     cell executed with stored outputs; execution counts 1..n in order; no stored error;
     no machine path in any output; ``nbval-ignore-output`` only on cells that display a
-    widget (the only outputs nbval cannot compare).
+    widget (the only outputs nbval cannot compare); every stored matplotlib figure made by
+    ``ikcourse.plotting.sharp_figures`` (150 dpi, with display size) and with every axis that
+    shows ticks labelled (the formatter inspects the live figure while the notebook executes and
+    records unlabelled axes in the PNG metadata; a stored PNG alone could not say).
     """
     problems: list[str] = []
     try:
@@ -160,6 +165,14 @@ def hygiene_problems(path: Path) -> list[str]:
                 problems.append(f"{where}: stored error {out.get('ename')}: {out.get('evalue')}")
             text = json.dumps({k: v for k, v in out.items() if k != "data"}) + json.dumps(
                 {k: v for k, v in out.get("data", {}).items() if not k.startswith("image/")})
+            png_meta = out.get("metadata", {}).get("image/png", {})
+            if UNLABELLED_KEY in png_meta:
+                problems.append(f"{where}: figure with unlabelled axes ({'; '.join(png_meta[UNLABELLED_KEY])}): "
+                                "label every axis, with its unit")
+            is_figure = str(out.get("data", {}).get("text/plain", "")).startswith("<Figure size")
+            if is_figure and "image/png" in out.get("data", {}) and "width" not in png_meta:
+                problems.append(f"{where}: figure stored at the default resolution; call "
+                                "ikcourse.plotting.sharp_figures() in the import cell")
             if MACHINE_PATH.search(text):
                 problems.append(f"{where}: machine path in output: {MACHINE_PATH.search(text).group(0)!r}")
         tags = cell.metadata.get("tags", [])
