@@ -193,7 +193,7 @@ class ErrorEllipseExplorer(Explorer):
 
         self.angle_sliders = [angle_slider(f"θ{i + 1}", np.degrees(v)) for i, v in enumerate(q0)]
         self.sigma_slider = widgets.FloatSlider(
-            value=sigma_deg, min=0.1, max=10.0, step=0.1, description="σ (deg)", readout_format=".1f",
+            value=sigma_deg, min=0.1, max=10.0, step=0.1, description="s (deg)", readout_format=".1f",
             continuous_update=True, style={"description_width": "4em"}, layout=widgets.Layout(width="320px"))
         self._watch(*self.angle_sliders, self.sigma_slider)
         self.readout = widgets.HTML(layout=widgets.Layout(width="330px"))
@@ -228,6 +228,6 @@ class ErrorEllipseExplorer(Explorer):
                       f"(Gaussian: {100 * coverage(k):.1f} %)")
         self.readout.value = (
             "<div style='font-family:monospace;font-size:14px;line-height:1.5'>"
-            f"{k:g}σ semi-axes: {major:.4f}, {minor:.4f}<br>"
+            f"semi-axes at {k:g} s: {major:.4f}, {minor:.4f}<br>"
             f"aspect minor/major = {float(self.cloud.ellipse.aspect):.3f}<br>{inside}</div>")
         self.redraw()
