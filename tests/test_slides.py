@@ -143,3 +143,49 @@ def test_lab_and_present_commands_start_jupyterlab_on_the_right_folder(command, 
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGTERM)
         proc.wait(timeout=15)
+
+
+#: Longest code cell an instructor can read out on a slide (cells tagged hide-input show no code).
+MAX_SLIDE_CODE_LINES = 16
+#: Cells allowed to be longer for now, with the reason (the first line of the cell identifies it).
+LONG_CODE_ALLOWED = {
+    # notebook 09's DLS-through-the-wrist loop: issue 14 replaces it by ikcourse.trajectory.follow
+    ("09_spatial_arm.ipynb", "q_near = np.array([0.3, -0.5, 0.4, 0.0, np.radians(0.5), 0.0"),
+}
+
+
+def long_code_cells(nb, name: str) -> list[str]:
+    """Code cells shown on a slide (not skip/notes, not hide-input) longer than MAX_SLIDE_CODE_LINES."""
+    found = []
+    for i, cell in enumerate(nb.cells):
+        if cell.cell_type != "code" or "hide-input" in cell.metadata.get("tags", []):
+            continue
+        if cell.metadata.get("slideshow", {}).get("slide_type") in ("skip", "notes"):
+            continue
+        lines = cell.source.splitlines()
+        if len(lines) > MAX_SLIDE_CODE_LINES and not any(
+                name == n and lines[0].startswith(first) for n, first in LONG_CODE_ALLOWED):
+            found.append(f"cell {i}: {len(lines)} lines of code on a slide")
+    return found
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_no_long_code_cell_on_a_slide(path):
+    assert long_code_cells(nbformat.read(path, as_version=4), path.name) == []
+
+
+def test_long_code_check_can_fail():
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell("\n".join(f"x{i} = {i}" for i in range(20)),
+                                          metadata={"slideshow": {"slide_type": "-"}})]
+    assert long_code_cells(nb, "99_x.ipynb") == ["cell 0: 20 lines of code on a slide"]
+    nb.cells[0].metadata["tags"] = ["hide-input"]
+    assert long_code_cells(nb, "99_x.ipynb") == []
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_the_import_cell_is_off_the_slide_path(path):
+    """The deck starts with ideas, not imports: the first code cell (the imports) is slide_type skip."""
+    nb = nbformat.read(path, as_version=4)
+    first = next(c for c in nb.cells if c.cell_type == "code")
+    assert "import" in first.source and first.metadata["slideshow"]["slide_type"] == "skip"
