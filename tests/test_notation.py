@@ -32,6 +32,8 @@ SYMBOL_RULES = [
      set(), "K was the lecture's FK map; the feedback gain is k_p"),
     ("h as a finite-difference step", re.compile(r"difference[^.\n]{0,30}\$h\b|\bstep \$h = |^\s*h = 1e-\d", re.M),
      set(), "h is the Newton step; the finite-difference step is δ"),
+    ("the target vector not bold", re.compile(r"\\mathrm\{FK\}\(\\theta\)\s*-\s*x_d(?![\w(])"),
+     set(), "the target vector is bold x_d = (x_d, y_d); plain x_d is its first component"),
     ("alpha without an index", re.compile(r"\\alpha(?![_a-zA-Z])(?!\s*_)"),
      {"01", "02"}, "α (no index) is the lecture's elbow angle of notebook 02; α_i is the DH twist; step lengths are η"),
 ]
@@ -102,6 +104,7 @@ def test_notation_table_of_01_defines_every_reserved_symbol():
     ("h = 1e-6\nv = (f(x + h) - f(x - h)) / (2 * h)", "h as a finite-difference step"),
     (r"central differences (step $h = 10^{-6}$)", "h as a finite-difference step"),
     (r"the step $\alpha J^T F$", "alpha without an index"),
+    (r"$F(\theta) = \mathrm{FK}(\theta) - x_d$", "the target vector not bold"),
 ])
 def test_the_notation_check_can_fail(planted, expected):
     nb = nbformat.v4.new_notebook()
