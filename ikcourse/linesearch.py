@@ -1,13 +1,14 @@
 """Newton-Raphson with a backtracking (Armijo) line search on ½‖F‖².
 
-Newton's direction ``d = −J⁻¹F`` is always a descent direction of ``φ(θ) = ½‖F(θ)‖²``: its
-slope along ``d`` is ``∇φ·d = (JᵀF)ᵀ(−J⁻¹F) = −‖F‖²  < 0``. Only the *full* step ``θ + d`` can
-overshoot. A backtracking line search takes ``θ + α d`` with the largest ``α ∈ {1, β, β², …}``
+Newton's direction ``d = −J⁻¹F`` is always a descent direction of ``Φ(θ) = ½‖F(θ)‖²``
+(Φ, since φ is the tool angle; η is a step length, as in the course's notation table): its
+slope along ``d`` is ``∇Φ·d = (JᵀF)ᵀ(−J⁻¹F) = −‖F‖² < 0``. Only the *full* step ``θ + d`` can
+overshoot. A backtracking line search takes ``θ + η d`` with the largest ``η ∈ {1, β, β², …}``
 that satisfies Armijo's sufficient-decrease condition
 
-    φ(θ + α d) ≤ φ(θ) + c₁ α ∇φ·d = (1 − 2 c₁ α) φ(θ),
+    Φ(θ + η d) ≤ Φ(θ) + c₁ η ∇Φ·d = (1 − 2 c₁ η) Φ(θ),
 
-so near the root (where ``α = 1`` is accepted) it is plain Newton, quadratic convergence included.
+so near the root (where ``η = 1`` is accepted) it is plain Newton, quadratic convergence included.
 
 The function is vectorized: ``q0`` of shape ``(..., n)`` solves every start at once (a basins map
 is one call). It is a teaching companion of :func:`ikcourse.solvers.solve` (the course's solver),
@@ -55,7 +56,7 @@ class LineSearchResult:
     errors : ndarray, shape (iterations_max + 1, ...)
         ‖F‖ at every iterate (the last value repeated once a problem has stopped).
     steps : ndarray, shape (iterations_max, ...)
-        The accepted step length α of every iteration (NaN once a problem has stopped).
+        The accepted step length η of every iteration (NaN once a problem has stopped).
     """
 
     q: np.ndarray
@@ -105,7 +106,7 @@ def newton_line_search(arm, target: ArrayLike, q0: ArrayLike, *, tol: float = 1e
                        max_iter: int = 50, c1: float = 1e-4, shrink: float = 0.5,
                        min_step: float = 1e-6, line_search: bool = True,
                        rcond: float = 1e-12) -> LineSearchResult:
-    """Newton-Raphson ``θ ← θ − α J⁻¹F`` with Armijo backtracking on ½‖F‖², batched over starts.
+    """Newton-Raphson ``θ ← θ − η J⁻¹F`` with Armijo backtracking on ½‖F‖², batched over starts.
 
     Parameters
     ----------
@@ -122,11 +123,11 @@ def newton_line_search(arm, target: ArrayLike, q0: ArrayLike, *, tol: float = 1e
     c1 : float
         Armijo constant, 0 < c1 < 1/2.
     shrink : float
-        Backtracking factor β, 0 < β < 1: α = 1, β, β², …
+        Backtracking factor β, 0 < β < 1: η = 1, β, β², …
     min_step : float
-        Give up (``"stalled"``) when α would fall below this.
+        Give up (``"stalled"``) when η would fall below this.
     line_search : bool
-        False takes the full step α = 1 always (plain Newton), for comparison.
+        False takes the full step η = 1 always (plain Newton), for comparison.
     rcond : float
         J counts as singular where ``|det J| <= rcond · (max |J_ij|)^n``.
 
