@@ -285,28 +285,49 @@ def second_python(main_version: tuple[int, int]) -> tuple[Path, tuple[int, int, 
     return best
 
 
-def second_python_pass(main_python: Path) -> int:
-    """Unit tests, doctests and nbval on every notebook under a second, newer Python.
+def start_second_python_pass(main_python: Path, log: Path) -> subprocess.Popen | None:
+    """Start, in the background, the unit tests, doctests and nbval on every notebook under a
+    second, newer Python; its output goes to ``log``. None (after saying so) if there is none.
 
-    It is ``course.py`` itself, run by that interpreter with nothing but it first on PATH, so
-    the entry point and the setup are tested there too. Returns pytest's exit status (0 when
-    no second interpreter exists, after saying so).
+    It is ``course.py`` itself, run by that interpreter with its folder first on PATH and
+    pyenv's shims off it, so the entry point and the setup are tested there too. It runs
+    while the main pass runs: the main pass spends much of its time waiting on servers and
+    browsers, so the two together take far less than one after the other.
     """
     main_version = python_version(main_python)[:2]
     found = second_python(main_version)
     if found is None:
         say(f"SKIPPED the second-Python pass: no Python newer than {'.'.join(map(str, main_version))} "
             "among 3.11-3.14 is installed (PATH, pyenv, py launcher)")
-        return 0
+        return None
     exe, version = found
     tag = f"{version[0]}.{version[1]}"
-    say(f"second-Python pass: {exe} (Python {'.'.join(map(str, version))}), venv .venv-{tag}/, "
-        f"tests not marked '{MAIN_PASS_ONLY}'")
+    say(f"second-Python pass (in the background, output shown after the main pass): {exe} "
+        f"(Python {'.'.join(map(str, version))}), venv .venv-{tag}/, tests not marked '{MAIN_PASS_ONLY}'")
     path = os.pathsep.join([str(exe.parent)] + [p for p in os.environ.get("PATH", "").split(os.pathsep)
                                                 if p and "pyenv" not in p and Path(p) != exe.parent])
     env = {**os.environ, "IKCOURSE_VENV": f".venv-{tag}", "PATH": path, SECOND_PASS_ENV: "1"}
     env.pop("PYENV_VERSION", None)
-    return run([exe, TOOLS / "course.py", "test", "-m", f"not {MAIN_PASS_ONLY}"], cwd=ROOT, env=env)
+    log.parent.mkdir(parents=True, exist_ok=True)
+    with log.open("wb") as out:
+        return subprocess.Popen([str(exe), str(TOOLS / "course.py"), "test", "-m", f"not {MAIN_PASS_ONLY}"],
+                                cwd=ROOT, env=env, stdout=out, stderr=subprocess.STDOUT)
+
+
+def finish_second_python_pass(proc: subprocess.Popen | None, log: Path, timeout: float = 3600) -> int:
+    """Wait (bounded) for the background pass, print its output; its exit status (0 if none ran)."""
+    if proc is None:
+        return 0
+    try:
+        status = proc.wait(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        status = proc.wait()
+        say(f"the second-Python pass did not finish within {timeout:.0f} s and was stopped")
+    print(f"\n---------------- second-Python pass ({log.relative_to(ROOT)}) ----------------", flush=True)
+    sys.stdout.write(log.read_text(errors="replace"))
+    sys.stdout.flush()
+    return status or 0
 
 
 # ---------------------------------------------------------------------------- JupyterLab
@@ -351,16 +372,19 @@ def lab(python: Path, root_dir: Path, notebook: str, args: list[str]) -> int:
 
 # ---------------------------------------------------------------------------- commands
 def command_test(args: list[str]) -> int:
-    if os.environ.get(SECOND_PASS_ENV):   # run by second_python_pass: no servers, no browsers
+    if os.environ.get(SECOND_PASS_ENV):   # run by start_second_python_pass: no servers, no browsers
         return run([setup(), "-m", "pytest", *args], cwd=ROOT)
     python = setup(with_tests=True)
     ensure_chromium()
     ensure_node_tools()
-    full = not args
-    status = run([python, "-m", "pytest", *args], cwd=ROOT)
-    if not full:
-        return status
-    second = second_python_pass(python)
+    if args:                                  # a developer's selection: the main pass only
+        return run([python, "-m", "pytest", *args], cwd=ROOT)
+    log = ROOT / "build" / "second-python.log"
+    background = start_second_python_pass(python, log)
+    status = run([python, "-m", "pytest"], cwd=ROOT)
+    if status == 130 and background is not None:  # Ctrl+C: stop the background pass too
+        background.kill()
+    second = finish_second_python_pass(background, log)
     if status or second:
         say(f"FAILED: main pass exit {status}, second-Python pass exit {second}")
     return status or second
