@@ -10,6 +10,8 @@
     python3 tools/course.py bench       print the benchmark figures
     python3 tools/course.py slides      offline reveal.js decks of every notebook -> build/slides/
     python3 tools/course.py solutions   executed solutions copies of every notebook -> solutions/
+    python3 tools/course.py pdf         PDF decks (+ speaker notes) and student handouts -> build/pdf/
+    python3 tools/course.py grade       nbgrader source notebooks + generate_assignment -> build/nbgrader/
     python3 tools/course.py nav         regenerate the navigation (notebooks and README table)
     python3 tools/course.py present [NN_name.ipynb]   live slides: JupyterLab on presentation copies
 

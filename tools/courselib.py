@@ -186,6 +186,27 @@ def setup(with_tests: bool = False, venv: Path | None = None) -> Path:
     return python
 
 
+def setup_tools(venv: Path, requirements: Path) -> Path:
+    """A venv of its own for a tool kept out of the course environment (nbgrader); its interpreter.
+
+    Made with the running Python; installed from ``requirements`` only when that file or the
+    interpreter changed (a stamp holds their hash), like :func:`setup`.
+    """
+    python = venv_python(venv)
+    if python.exists() and python_version(python) is None:
+        shutil.rmtree(venv, ignore_errors=True)
+    if not python.exists():
+        create_venv(venv)
+    digest = hashlib.sha256(requirements.read_bytes() + repr(python_version(python)).encode()).hexdigest()
+    stamp = venv / STAMP
+    if stamp.exists() and digest in stamp.read_text().split():
+        return python
+    say(f"installing {requirements.name} into {venv} (once; a minute) ...")
+    pip_install(python, ["-r", str(requirements)], requirements.name)
+    stamp.write_text(digest + "\n")
+    return python
+
+
 # ---------------------------------------------------------------------------- helpers for tests
 def ensure_chromium() -> None:
     """Install Debian's chromium for the browser tests when missing (Linux with apt-get only).
@@ -389,7 +410,8 @@ def main(argv: list[str]) -> int:
             status = run([python, TOOLS / "present.py"], cwd=ROOT, stdout=subprocess.DEVNULL)
             return status or lab(python, ROOT / "build" / "live", notebook, args)
         scripts = {"execute": ["nbtools.py", "execute"], "check": ["nbtools.py", "check"],
-                   "slides": ["slides.py"], "solutions": ["solutions.py"], "nav": ["nav.py"]}
+                   "slides": ["slides.py"], "solutions": ["solutions.py"], "nav": ["nav.py"],
+                   "pdf": ["pdf.py"], "grade": ["grading.py"]}
         if command in scripts:
             python = setup()
             script, *rest = scripts[command]
