@@ -27,6 +27,7 @@ print layout copies a slide once per fragment state, and a copied canvas would b
 from __future__ import annotations
 
 import argparse
+import hashlib
 import os
 import re
 import sys
@@ -207,11 +208,20 @@ def pdf_paths(notebook: Path, out: Path = DEFAULT_OUT) -> dict[str, Path]:
     return {kind: out / f"{notebook.stem}.{kind}.pdf" for kind in KINDS}
 
 
+def _stamp(notebook: Path, kind: str) -> str:
+    """What a PDF is made from: the notebook, the deck exporter (tools/slides.py) and this file."""
+    h = hashlib.sha256(slides._source_hash(notebook).encode() + kind.encode())
+    h.update(Path(__file__).read_bytes())
+    return h.hexdigest()[:16]
+
+
 def build(notebooks: list[Path] | None = None, out: Path = DEFAULT_OUT, kinds: tuple[str, ...] = KINDS,
-          blocked: list[str] | None = None) -> dict[Path, dict[str, Path]]:
+          blocked: list[str] | None = None, force: bool = True) -> dict[Path, dict[str, Path]]:
     """Write the PDFs of ``notebooks`` (default: all) into ``out``; {notebook: {kind: pdf}}.
 
-    Requests the browser tried to send off this machine are appended to ``blocked``.
+    Requests the browser tried to send off this machine are appended to ``blocked``. With
+    ``force=False`` a PDF already printed from the same sources (a stamp in ``out/.stamps/``)
+    is kept; the tests use this to print once.
     """
     from playwright import sync_api
 
@@ -237,19 +247,24 @@ def build(notebooks: list[Path] | None = None, out: Path = DEFAULT_OUT, kinds: t
             context = browser.new_context(viewport={"width": slides.SLIDE_SIZE[0], "height": slides.SLIDE_SIZE[1]})
             context.route(OFFLINE, lambda route: (blocked.append(route.request.url), route.abort()))
             context.set_default_timeout(60_000)
+            stamps = out / ".stamps"
+            stamps.mkdir(exist_ok=True)
             for nb in notebooks:
                 paths = pdf_paths(nb, out)
                 written[nb] = {}
-                if "slides" in kinds:
-                    print_deck(context, decks[nb], paths["slides"])
-                    written[nb]["slides"] = paths["slides"]
-                if "notes" in kinds:
-                    print_deck(context, decks[nb], paths["notes"], notes=True)
-                    written[nb]["notes"] = paths["notes"]
-                if "handout" in kinds:
-                    exporter = exporter or handout_exporter()
-                    print_handout(context, write_handout_html(nb, html_dir, exporter), paths["handout"])
-                    written[nb]["handout"] = paths["handout"]
+                for kind in (k for k in KINDS if k in kinds):
+                    stamp, want = stamps / paths[kind].name, _stamp(nb, kind)
+                    if not force and paths[kind].exists() and stamp.exists() and stamp.read_text() == want:
+                        written[nb][kind] = paths[kind]
+                        continue
+                    stamp.unlink(missing_ok=True)
+                    if kind == "handout":
+                        exporter = exporter or handout_exporter()
+                        print_handout(context, write_handout_html(nb, html_dir, exporter), paths[kind])
+                    else:
+                        print_deck(context, decks[nb], paths[kind], notes=kind == "notes")
+                    stamp.write_text(want)
+                    written[nb][kind] = paths[kind]
             context.close()
         finally:
             browser.close()
