@@ -12,8 +12,12 @@ from __future__ import annotations
 import re
 
 import nbformat
-import pypdfium2 as pdfium
 import pytest
+
+try:
+    import pypdfium2 as pdfium      # tools/test-requirements.txt
+except ImportError:                 # the second-Python pass installs no test tools and runs no `once` test
+    pdfium = None
 
 import nbtools
 import pdf
@@ -100,8 +104,15 @@ def raw_tex(text: str, allowed: str = "") -> list[str]:
     return hits
 
 
+def _need_pdfium() -> None:
+    if pdfium is None:
+        pytest.fail("pypdfium2 is not installed: it is pinned in tools/test-requirements.txt, which "
+                    "python3 tools/course.py test installs")
+
+
 @pytest.fixture(scope="module")
 def built():
+    _need_pdfium()
     blocked: list[str] = []
     written = pdf.build(NOTEBOOKS, blocked=blocked, force=False)   # PDFs of unchanged sources are reused
     assert blocked == [], f"printing asked the network for {blocked[:5]}"
@@ -165,6 +176,7 @@ def test_handout_is_a4_with_the_figures_and_explorer_pictures(path, built):
 
 
 def test_the_checks_can_fail(tmp_path):
+    _need_pdfium()
     blank = pdfium.PdfDocument.new()
     blank.new_page(*SLIDE_PT)
     assert ink(blank[0]) < 0.002
