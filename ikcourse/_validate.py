@@ -28,9 +28,15 @@ def as_float_array(value, name: str, *, last_dim: int | tuple[int, ...] | None =
         Minimum number of dimensions.
     """
     try:
-        arr = np.asarray(value, dtype=float)
+        raw = np.asarray(value)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{name} must be an array of numbers, got {value!r}") from exc
+    if raw.dtype.kind not in "iufO":   # bool, complex, strings, ...: not a real number
+        raise ValueError(f"{name} must be an array of real numbers, got {value!r} (dtype {raw.dtype})")
+    try:
+        arr = np.asarray(raw, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be an array of real numbers, got {value!r}") from exc
     if arr.ndim < ndim_min:
         raise ValueError(f"{name} must have at least {ndim_min} dimension(s), got shape {arr.shape}")
     if last_dim is not None:
@@ -52,6 +58,25 @@ def positive_float(value, name: str, *, allow_zero: bool = False) -> float:
         bound = ">= 0" if allow_zero else "> 0"
         raise ValueError(f"{name} must be finite and {bound}, got {value!r}")
     return v
+
+
+def real_float(value, name: str) -> float:
+    """Return ``value`` as a finite float (any sign) or raise ``ValueError`` naming it."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} must be a real number, got {value!r}")
+    v = float(value)
+    if not np.isfinite(v):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return v
+
+
+def broadcast_shapes(**arrays: np.ndarray) -> tuple[int, ...]:
+    """The broadcast leading shape of named arrays, or a ``ValueError`` naming them all."""
+    try:
+        return np.broadcast_shapes(*(a.shape for a in arrays.values()))
+    except ValueError as exc:
+        shapes = ", ".join(f"{k} {v.shape}" for k, v in arrays.items())
+        raise ValueError(f"{' and '.join(arrays)} do not broadcast: {shapes}") from exc
 
 
 def positive_int(value, name: str, *, minimum: int = 1) -> int:

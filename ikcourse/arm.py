@@ -14,12 +14,14 @@ Notation (used everywhere in the course)
 
 from __future__ import annotations
 
+import numbers
 from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from ikcourse._validate import as_float_array, choice
+from ikcourse.workspace import Reachability, annulus, chain_reachability, rounding_slack
 
 Task = Literal["position", "pose"]
 TASKS: tuple[str, ...] = ("position", "pose")
@@ -95,7 +97,7 @@ class PlanarArm:
     """
 
     def __init__(self, lengths: ArrayLike) -> None:
-        arr = np.array(lengths, dtype=float, copy=True) if _is_numeric(lengths) else None
+        arr = np.array(lengths, dtype=float, copy=True) if _is_real_sequence(lengths) else None
         if arr is None or arr.ndim != 1 or arr.size == 0:
             raise ValueError(f"lengths must be a non-empty 1-D sequence of numbers, got {lengths!r}")
         if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
@@ -126,8 +128,18 @@ class PlanarArm:
         >>> PlanarArm([2.0, 1.0]).reach
         (1.0, 3.0)
         """
-        total = float(self._lengths.sum())
-        return max(0.0, 2.0 * float(self._lengths.max()) - total), total
+        return annulus(self._lengths)
+
+    @property
+    def scale(self) -> float:
+        """The arm's size, ``Σ Li``: lengths are compared relative to it (see :mod:`ikcourse.protocol`).
+
+        Examples
+        --------
+        >>> PlanarArm([2.0, 1.0, 1.0]).scale
+        4.0
+        """
+        return float(self._lengths.sum())
 
     def __repr__(self) -> str:
         return f"PlanarArm(lengths={self._lengths.tolist()})"
@@ -187,8 +199,18 @@ class PlanarArm:
         >>> arm.fk(np.zeros((500, 500, 2))).shape        # a whole grid in one call
         (500, 500, 2)
         """
-        phi = self._angles(q)
-        return np.stack([np.cos(phi) @ self._lengths, np.sin(phi) @ self._lengths], axis=-1)
+        return self._tip(self._angles(q))
+
+    def _tip(self, phi: np.ndarray) -> np.ndarray:
+        # a sum over the links written out (not a matmul, whose BLAS path differs between a
+        # batch and a single configuration): the same q gives the same bits in any batch
+        c, s = np.cos(phi), np.sin(phi)
+        x = self._lengths[0] * c[..., 0]
+        y = self._lengths[0] * s[..., 0]
+        for i in range(1, self.n):
+            x = x + self._lengths[i] * c[..., i]
+            y = y + self._lengths[i] * s[..., i]
+        return np.stack([x, y], axis=-1)
 
     def pose(self, q: ArrayLike) -> np.ndarray:
         """Tip position and orientation ``(x, y, φ)`` with ``φ = θ1 + .. + θn`` (not wrapped).
@@ -207,8 +229,7 @@ class PlanarArm:
         [1.0, 1.0, 0.0]
         """
         phi = self._angles(q)
-        xy = np.stack([np.cos(phi) @ self._lengths, np.sin(phi) @ self._lengths], axis=-1)
-        return np.concatenate([xy, phi[..., -1:]], axis=-1)
+        return np.concatenate([self._tip(phi), phi[..., -1:]], axis=-1)
 
     def jacobian(self, q: ArrayLike, task: Task = "position") -> np.ndarray:
         """The Jacobian ``J = ∂(x, y[, φ]) / ∂(θ1..θn)``, in closed form.
@@ -259,6 +280,133 @@ class PlanarArm:
         """
         return task_for_target(as_float_array(target, "target"), task)
 
+    def task_dim(self, task: Task) -> int:
+        """Rows of a task: 2 for ``"position"``, 3 for ``"pose"``.
+
+        Examples
+        --------
+        >>> PlanarArm([1.0]).task_dim("pose")
+        3
+        """
+        return TASK_DIM[choice(task, "task", TASKS)]
+
+    def tool(self, q: ArrayLike, task: Task = "position") -> np.ndarray:
+        """Where the tool is in the task's coordinates: :meth:`fk` (position) or :meth:`pose`.
+
+        Examples
+        --------
+        >>> PlanarArm([1.0, 1.0]).tool([0.0, 0.0], "pose").tolist()
+        [2.0, 0.0, 0.0]
+        """
+        return self.pose(q) if choice(task, "task", TASKS) == "pose" else self.fk(q)
+
+    def displacement(self, start: ArrayLike, end: ArrayLike, task: Task = "position") -> np.ndarray:
+        """The task-space step from ``start`` to ``end``: ``end − start``, the angle wrapped to (−π, π].
+
+        Examples
+        --------
+        >>> PlanarArm([1.0]).displacement([0.0, 0.0, 3.0], [1.0, 0.0, -3.0], "pose").round(4).tolist()
+        [1.0, 0.0, 0.2832]
+        """
+        m = self.task_dim(task)
+        a = as_float_array(start, "start", last_dim=m)
+        b = as_float_array(end, "end", last_dim=m)
+        d = b - a
+        if task == "position":
+            return d
+        return np.concatenate([d[..., :2], wrap_angle(d[..., 2:])], axis=-1)
+
+    def reachability(self, target: ArrayLike, task: Task = "position", slack: float = 0.0
+                     ) -> Reachability:
+        """Which targets the arm reaches: the annulus test of :mod:`ikcourse.workspace`.
+
+        * position: the tip must lie in the annulus ``r_min ≤ ‖(x, y)‖ ≤ r_max``;
+        * pose: the wrist ``(x, y) − L_n (cos φ, sin φ)`` must be reachable by the first
+          n − 1 links (for one link: the wrist is the base). The closest pose keeps φ.
+
+        Parameters
+        ----------
+        target : array_like, shape (..., 2) or (..., 3)
+        task : {"position", "pose"}
+        slack : float
+            A length: targets that close to a boundary count as on it (default 0).
+
+        Returns
+        -------
+        Reachability
+            ``gap`` how far each target is from the reachable set, ``closest_q`` (..., n) a
+            configuration reaching the closest reachable target (the target itself on a boundary).
+
+        Examples
+        --------
+        >>> arm = PlanarArm([2.0, 1.0])
+        >>> r = arm.reachability([[5.0, 0.0], [0.5, 0.0], [2.0, 0.0]], "position")
+        >>> r.gap.tolist()
+        [2.0, 0.5, 0.0]
+        >>> arm.fk(r.closest_q[:2]).round(6).tolist()
+        [[3.0, 0.0], [1.0, 0.0]]
+        """
+        m = self.task_dim(task)
+        target = as_float_array(target, "target", last_dim=m)
+        L = self._lengths
+        if task == "position":
+            return chain_reachability(L, target, slack)
+        phi = target[..., 2]
+        wrist = target[..., :2] - L[-1] * np.stack([np.cos(phi), np.sin(phi)], axis=-1)
+        rep = chain_reachability(L[:-1], wrist, slack)
+        q_last = phi - rep.closest_q.sum(axis=-1)
+        return Reachability(gap=rep.gap, closest_q=np.concatenate([rep.closest_q, q_last[..., None]], -1),
+                            boundary=rep.boundary, reachable=rep.reachable, nearest=rep.nearest,
+                            distance=rep.distance, infinite=rep.infinite, r_min=rep.r_min,
+                            r_max=rep.r_max, target=target)
+
+    def closed_form(self, target: ArrayLike, task: Task = "position"
+                    ) -> tuple[np.ndarray, np.ndarray, bool] | None:
+        """Every exact solution, where the arm has a closed form (2 links: position; 3 links: pose).
+
+        Never raises for an unreachable target: its rows are flagged in ``ok`` (the returned
+        angles are those of the nearest boundary point, a valid start).
+
+        Parameters
+        ----------
+        target : array_like, shape (N, m)
+        task : {"position", "pose"}
+
+        Returns
+        -------
+        (q, ok, complete) or None
+            ``q`` shape (N, 2, n), the two elbow branches (:func:`ikcourse.geometric.two_link_ik`,
+            :func:`ikcourse.geometric.three_link_pose_ik`); ``ok`` shape (N, 2): the solution
+            exists (to rounding); ``complete`` True: these are all the solutions. None for
+            other arms and tasks.
+
+        Examples
+        --------
+        >>> q, ok, complete = PlanarArm([1.0, 1.0]).closed_form(np.array([[1.0, 1.0], [3.0, 0.0]]))
+        >>> np.degrees(q[0]).round(6).tolist(), ok.tolist(), complete
+        ([[0.0, 90.0], [90.0, -90.0]], [[True, True], [False, False]], True)
+        >>> PlanarArm([1.0, 1.0, 1.0]).closed_form(np.zeros((1, 2))) is None
+        True
+        """
+        from ikcourse.geometric import two_link_branches   # geometric imports this module
+
+        m = self.task_dim(task)
+        target = as_float_array(target, "target", last_dim=m)
+        L = self._lengths
+        if self.n == 2 and task == "position":
+            point = target
+        elif self.n == 3 and task == "pose":
+            phi = target[..., 2]
+            point = target[..., :2] - L[2] * np.stack([np.cos(phi), np.sin(phi)], axis=-1)
+        else:
+            return None
+        rep = chain_reachability(L[:2], point, rounding_slack(L))
+        q = two_link_branches(float(L[0]), float(L[1]), point)
+        if task == "pose":
+            theta3 = wrap_angle(target[..., None, 2] - q.sum(axis=-1))
+            q = np.concatenate([q, theta3[..., None]], axis=-1)
+        return q, np.repeat(rep.reachable[..., None], 2, axis=-1), True
+
     def residual(self, q: ArrayLike, target: ArrayLike, task: Task | None = None) -> np.ndarray:
         """The IK residual ``F(θ) = FK(θ) − target``.
 
@@ -292,9 +440,10 @@ class PlanarArm:
         return np.concatenate([f[..., :2], wrap_angle(f[..., 2:])], axis=-1)
 
 
-def _is_numeric(value) -> bool:
+def _is_real_sequence(value) -> bool:
+    """True for a sequence (or array) of real numbers: no strings, booleans or complex numbers."""
     try:
-        np.asarray(value, dtype=float)
+        items = np.asarray(value, dtype=object).ravel().tolist()
     except (TypeError, ValueError):
         return False
-    return True
+    return all(isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_)) for v in items)

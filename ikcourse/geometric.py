@@ -35,7 +35,6 @@ Arrays: targets ``(..., 2)`` give solutions ``(..., 2, 2)`` indexed ``[..., bran
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
@@ -43,6 +42,7 @@ from numpy.typing import ArrayLike
 
 from ikcourse._validate import as_float_array, choice, positive_float
 from ikcourse.arm import wrap_angle
+from ikcourse.workspace import Reachability, chain_reachability
 
 AtBase = Literal["raise", "choose"]
 AT_BASE: tuple[str, ...] = ("raise", "choose")
@@ -79,59 +79,6 @@ class InfiniteSolutionsError(ValueError):
     """The target is the base of an arm with ``L1 = L2``: every θ1 (with θ2 = ±π) reaches it."""
 
 
-@dataclass(frozen=True, repr=False)
-class Reachability:
-    """Which targets of a batch a 2-link arm can reach, reported without raising.
-
-    Attributes
-    ----------
-    target : numpy.ndarray, shape (..., 2)
-        The targets, as given.
-    distance : numpy.ndarray, shape (...)
-        Distance ``P`` of every target from the base.
-    reachable : numpy.ndarray of bool, shape (...)
-        ``r_min − slack <= P <= r_max + slack`` with ``slack = tol · (L1 + L2)``.
-    boundary : numpy.ndarray of bool, shape (...)
-        Within ``slack`` of the inner or the outer circle: the two branches coincide there.
-    infinite : numpy.ndarray of bool, shape (...)
-        Exactly the base point, of an arm with ``L1 = L2`` (to within ``slack``): infinitely
-        many solutions.
-    nearest : numpy.ndarray, shape (..., 2)
-        The nearest reachable point: the target itself when reachable, else its radial
-        projection on the nearer circle (for the base of an arm with ``r_min > 0``, whose
-        nearest points form a whole circle, the one in direction +x).
-    r_min, r_max : float
-        The reach of the arm.
-    """
-
-    target: np.ndarray
-    distance: np.ndarray
-    reachable: np.ndarray
-    boundary: np.ndarray
-    infinite: np.ndarray
-    nearest: np.ndarray
-    r_min: float
-    r_max: float
-
-    @property
-    def gap(self) -> np.ndarray:
-        """How far each target lies outside the annulus (0 for reachable targets), shape (...)."""
-        return np.where(self.reachable, 0.0, np.linalg.norm(self.nearest - self.target, axis=-1))
-
-    @property
-    def all_reachable(self) -> bool:
-        """True when every target of the batch is reachable."""
-        return bool(np.all(self.reachable))
-
-    def __repr__(self) -> str:
-        n = int(self.reachable.size)
-        ok = int(self.reachable.sum())
-        return (f"Reachability({n} target{'s' if n != 1 else ''}: {ok} reachable "
-                f"({int(self.boundary.sum())} on a boundary circle, {int(self.infinite.sum())} with "
-                f"infinitely many solutions), {n - ok} unreachable; "
-                f"r_min = {self.r_min:g}, r_max = {self.r_max:g})")
-
-
 def _lengths(l1, l2) -> tuple[float, float]:
     return positive_float(l1, "l1"), positive_float(l2, "l2")
 
@@ -154,6 +101,9 @@ def reachability(l1: float, l2: float, target: ArrayLike, *, tol: float = DEFAUL
     Returns
     -------
     Reachability
+        The course's one reachability report (:class:`ikcourse.workspace.Reachability`):
+        ``reachable``, ``boundary``, ``infinite``, ``nearest``, ``gap``, ``distance`` (from
+        the base), ``closest_q`` (a configuration reaching ``nearest``).
 
     Examples
     --------
@@ -170,19 +120,7 @@ def reachability(l1: float, l2: float, target: ArrayLike, *, tol: float = DEFAUL
     l1, l2 = _lengths(l1, l2)
     target = as_float_array(target, "target", last_dim=2)
     tol = positive_float(tol, "tol", allow_zero=True)
-    r_min, r_max = abs(l1 - l2), l1 + l2
-    slack = tol * r_max
-    dist = np.hypot(target[..., 0], target[..., 1])
-    reachable = (dist >= r_min - slack) & (dist <= r_max + slack)
-    boundary = reachable & ((np.abs(dist - r_max) <= slack) | (np.abs(dist - r_min) <= slack))
-    infinite = reachable & (dist == 0)
-    # nearest reachable point: radial projection of the target onto [r_min, r_max]
-    radius = np.clip(dist, r_min, r_max)
-    safe = np.where(dist > 0, dist, 1.0)
-    direction = np.where((dist > 0)[..., None], target / safe[..., None], np.array([1.0, 0.0]))
-    nearest = np.where(reachable[..., None], target, radius[..., None] * direction)
-    return Reachability(target=target, distance=dist, reachable=reachable, boundary=boundary,
-                        infinite=infinite, nearest=nearest, r_min=r_min, r_max=r_max)
+    return chain_reachability(np.array([l1, l2]), target, tol * (l1 + l2))
 
 
 def _fmt_point(p: np.ndarray) -> str:
@@ -262,8 +200,34 @@ def two_link_ik(l1: float, l2: float, target: ArrayLike, *, tol: float = DEFAULT
         raise InfiniteSolutionsError(
             f"target (0, 0) is the base of an arm with L1 = L2 = {l1:g}: every θ1 with θ2 = ±π "
             f"reaches it (infinitely many solutions). Pass at_base='choose' to get θ1 = 0, θ2 = ±π.")
+    return two_link_branches(l1, l2, target)
+
+
+def two_link_branches(l1: float, l2: float, target: np.ndarray) -> np.ndarray:
+    """The formulas of :func:`two_link_ik` without its checks: never raises, never NaN.
+
+    A target outside the annulus gets the branches of its radial projection onto the
+    nearer circle (the clipped cosine); the base of an ``L1 = L2`` arm gets ``θ1 = 0``.
+    Used where a closed form only seeds an iteration (:meth:`ikcourse.arm.PlanarArm.closed_form`).
+
+    Parameters
+    ----------
+    l1, l2 : float
+        Link lengths, > 0 (not checked).
+    target : numpy.ndarray, shape (..., 2)
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 2, 2)
+
+    Examples
+    --------
+    >>> two_link_branches(2.0, 1.0, np.array([4.0, 0.0])).tolist()     # beyond reach: stretched
+    [[0.0, 0.0], [0.0, 0.0]]
+    """
     x, y = target[..., 0], target[..., 1]
-    p, r_min, r_max = rep.distance, rep.r_min, rep.r_max
+    p = np.hypot(x, y)
+    r_min, r_max = abs(l1 - l2), l1 + l2
     # (2)-(3) law of cosines at the elbow, cos θ2 = −cos α = (P² − L1² − L2²) / (2 L1 L2), in
     # half-angle form: tan²(θ2/2) = (1 − cos θ2) / (1 + cos θ2) = (r_max² − P²) / (P² − r_min²).
     # Same angle as π − cos⁻¹(...), but accurate to rounding even next to the boundary circles,
@@ -312,7 +276,7 @@ def lecture_two_link_ik(l1: float, l2: float, target: ArrayLike) -> np.ndarray:
     [1.0, -2.0]
     """
     l1, l2 = _lengths(l1, l2)
-    target = np.asarray(target, dtype=float)
+    target = as_float_array(target, "target", last_dim=2)
     x, y = target[..., 0], target[..., 1]
     p2 = x * x + y * y
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -1,9 +1,9 @@
-"""Where the robust mode of :func:`~ikcourse.solvers.solve` restarts: closed-form seeds and seeded random starts.
+"""Where the robust mode of :func:`~ikcourse.solvers.solve` restarts: seeds inside the limits and seeded random starts.
 
-* :func:`closed_form_candidates` — the exact solutions of the arms that have a closed form
-  (2-link position task: :func:`~ikcourse.geometric.two_link_ik`, both branches; 3-link pose
-  task: :func:`~ikcourse.geometric.three_link_pose_ik`), or ``None``. An arm of another
-  type may offer ``arm.closed_form_ik(target, task)`` returning the same pair.
+The closed-form seeds are the arm's own answer (``arm.closed_form(target, task)``, see
+:mod:`ikcourse.protocol`: :meth:`ikcourse.arm.PlanarArm.closed_form`,
+:meth:`ikcourse.spatial.SpatialArm.closed_form`); this module only moves them into the limits.
+
 * :func:`shift_into_bounds` — a revolute joint angle means the same thing plus any multiple
   of 2π: move each candidate into the joint limits if some shift does.
 * :func:`random_starts` — ``K`` starts drawn once with ``np.random.default_rng(seed)``,
@@ -12,92 +12,21 @@
 Examples
 --------
 >>> import numpy as np
->>> from ikcourse import PlanarArm
->>> q, ok = closed_form_candidates(PlanarArm([1.0, 1.0]), np.array([[1.0, 1.0]]), "position")
->>> np.degrees(q).round(6).tolist(), ok.tolist()
-([[[0.0, 90.0], [90.0, -90.0]]], [[True, True]])
+>>> random_starts(2, 3, seed=0).shape
+(3, 2)
 """
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
-from ikcourse.arm import PlanarArm
-from ikcourse.geometric import DEFAULT_TOL, three_link_pose_ik, two_link_ik
+from ikcourse.tolerances import LIMIT_SLACK
 
 TWO_PI = 2.0 * np.pi
 
 
-def closed_form_candidates(arm: Any, target: np.ndarray, task: str, tol: float = 0.0
-                           ) -> tuple[np.ndarray, np.ndarray] | None:
-    """Closed-form IK solutions of a batch of targets, where the arm has a closed form.
-
-    Parameters
-    ----------
-    arm : PlanarArm (or an object with ``closed_form_ik(target, task)``)
-    target : numpy.ndarray, shape (N, m)
-    task : str
-    tol : float
-        The solver's tolerance: targets up to ``tol`` outside the workspace (counted
-        reachable by the solver) are solved as if on its boundary.
-
-    Returns
-    -------
-    (q, ok) or None
-        ``q`` shape (N, S, n): S candidate configurations per target (2 elbow branches);
-        ``ok`` shape (N, S): the candidate exists (False for unreachable targets).
-        None when no closed form is known for this arm and task.
-
-    Examples
-    --------
-    >>> from ikcourse import PlanarArm
-    >>> arm = PlanarArm([2.0, 1.0, 1.0])
-    >>> q, ok = closed_form_candidates(arm, np.array([[0.5, 3.0, 2 * np.pi / 3], [9.0, 0.0, 0.0]]), "pose")
-    >>> q.shape, ok.tolist()
-    ((2, 2, 3), [[True, True], [False, False]])
-    >>> bool(np.abs(arm.residual(q[0], [0.5, 3.0, 2 * np.pi / 3])).max() < 1e-12)
-    True
-    >>> closed_form_candidates(PlanarArm([1.0, 1.0, 1.0]), np.zeros((1, 2)), "position") is None
-    True
-    """
-    hook = getattr(arm, "closed_form_ik", None)
-    if callable(hook):
-        return hook(target, task)
-    if not isinstance(arm, PlanarArm):
-        return None
-    L = arm.lengths
-    if arm.n == 2 and task == "position":
-        l1, l2 = float(L[0]), float(L[1])
-        point = target[:, :2]
-    elif arm.n == 3 and task == "pose":
-        l1, l2 = float(L[0]), float(L[1])
-        phi = target[:, 2]
-        point = target[:, :2] - L[2] * np.stack([np.cos(phi), np.sin(phi)], axis=-1)
-    else:
-        return None
-    r = np.hypot(point[:, 0], point[:, 1])
-    r_min, r_max = abs(l1 - l2), l1 + l2
-    slack = max(DEFAULT_TOL * r_max, 2.0 * tol)
-    ok = (r >= r_min - slack) & (r <= r_max + slack)
-    safe = np.where(ok[:, None], target, _inside_target(arm, task, target.shape[-1]))
-    if task == "position":
-        q = two_link_ik(l1, l2, safe, tol=slack / r_max, at_base="choose")
-    else:
-        q = three_link_pose_ik(l1, l2, float(L[2]), safe, tol=slack / r_max, at_base="choose")
-    return q, np.repeat(ok[:, None], 2, axis=1)
-
-
-def _inside_target(arm: PlanarArm, task: str, m: int) -> np.ndarray:
-    """A target certainly reachable (the tip of the configuration θ = (0, π/2, ..)), shape (m,)."""
-    q = np.zeros(arm.n)
-    q[1] = np.pi / 2
-    return arm.fk(q) if task == "position" else arm.pose(q)
-
-
 def shift_into_bounds(q: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-                      slack: float = 1e-12) -> tuple[np.ndarray, np.ndarray]:
+                      slack: float = LIMIT_SLACK) -> tuple[np.ndarray, np.ndarray]:
     """Shift every angle by a multiple of 2π into ``[lower, upper]`` where possible.
 
     Parameters

@@ -40,25 +40,25 @@ Methods beyond Newton (``"transpose"``, ``"pinv"``, ``"dls"``, ``"lm"``) are in
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any, Callable, NamedTuple
+from dataclasses import dataclass
+from typing import Any, Callable
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ikcourse import methods as _methods
 from ikcourse import seeding as _seeding
 from ikcourse._validate import as_float_array, choice, positive_float, positive_int
-from ikcourse.arm import PlanarArm, wrap_angle
+from ikcourse.arm import wrap_angle
+from ikcourse.methods import METHODS, Method, newton_step, register_method
+from ikcourse.protocol import require_arm
+from ikcourse.tolerances import LIMIT_SLACK, ROUNDING, SINGULAR_RCOND, STALL_STEP
+from ikcourse.workspace import Reachability
+
+__all__ = ["IKResult", "METHODS", "Method", "REASONS", "RETRY_REASONS", "Reachability",
+           "SINGULAR_RCOND", "STALL_STEP", "as_bounds", "default_reachability", "newton_step",
+           "register_method", "solve"]
 
 REASONS: tuple[str, ...] = ("converged", "singular", "max_iter", "stalled", "unreachable", "limits")
-
-#: Newton flags a Jacobian "singular" when its step h satisfies ‖F‖ ≤ SINGULAR_RCOND · ‖J‖_F · ‖h‖
-#: (an amplification only a reciprocal condition number ≲ this allows), or a pivot is exactly 0.
-SINGULAR_RCOND: float = 1e-13
-
-#: A step shorter than this (relative to 1 + ‖θ‖) counts as no progress ("stalled").
-STALL_STEP: float = 4 * np.finfo(float).eps
 
 
 # ---------------------------------------------------------------------------- result
@@ -138,15 +138,27 @@ class IKResult:
         'unreachable: no configuration reaches the target; the closest point, (3.0000, 0.0000), is 2.0000 away'
         """
         if self.batched:
-            flat = [_message(r, i, e, p, self.method) for r, i, e, p in zip(
+            flat = [self.sentence(r, i, e, p, self.method) for r, i, e, p in zip(
                 np.ravel(self.reason), np.ravel(self.iterations), np.ravel(self.residual),
                 self.reached.reshape(-1, self.reached.shape[-1]))]
             return np.array(flat, dtype=object).reshape(np.shape(self.reason))
-        return _message(self.reason, self.iterations, self.residual, self.reached, self.method)
+        return self.sentence(self.reason, self.iterations, self.residual, self.reached, self.method)
+
+    @staticmethod
+    def sentence(reason: str, iterations: int, residual: float, reached: np.ndarray,
+                 method: str = "newton") -> str:
+        """The stop-reason sentence of one problem (the only place it is worded).
+
+        Examples
+        --------
+        >>> IKResult.sentence("stalled", 7, 3e-16, np.zeros(2))
+        'stalled after 7 iterations at residual 3.00e-16'
+        """
+        return _sentence(reason, iterations, residual, reached, method)
 
 
-def _message(reason: str, iterations: int, residual: float, reached: np.ndarray,
-             method: str = "newton") -> str:
+def _sentence(reason: str, iterations: int, residual: float, reached: np.ndarray,
+              method: str = "newton") -> str:
     point = "(" + ", ".join(f"{v if abs(v) >= 5e-5 else 0.0:.4f}" for v in reached) + ")"  # no -0.0000
     if reason == "converged":
         return f"converged in {int(iterations)} iterations, residual {residual:.1e}"
@@ -168,217 +180,27 @@ def _message(reason: str, iterations: int, residual: float, reached: np.ndarray,
     return f"max_iter: no convergence in {int(iterations)} iterations, residual {residual:.2e}"
 
 
-# ---------------------------------------------------------------------------- methods
-StepFunction = Callable[[np.ndarray, np.ndarray, dict, dict], tuple[np.ndarray, np.ndarray]]
-
-
-@dataclass(frozen=True)
-class Method:
-    """A step rule for :func:`solve`.
-
-    Attributes
-    ----------
-    name : str
-    step : callable
-        ``step(J, F, state, options) -> (h, singular)`` for the K active problems:
-        ``J`` shape (K, m, n), ``F`` shape (K, m); returns the step ``h`` (K, n) with
-        ``θ ← θ − h`` and a bool mask (K,) of problems for which no step exists.
-        ``state`` is a dict of per-problem arrays (leading axis K) that the step may
-        update in place; ``options`` the method's keyword options. The loop stops a
-        problem as "stalled" when its step is negligible (‖h‖ ≤ STALL_STEP (1 + ‖θ‖)),
-        so a method that rejects a trial step must return another step, not 0.
-    square : bool
-        True if the method needs m == n (Newton does).
-    options : dict
-        The keyword options the method accepts, with their defaults.
-    init_state : callable, optional
-        ``init_state(N, options) -> dict`` of per-problem arrays (leading axis N).
-    """
-
-    name: str
-    step: StepFunction
-    square: bool = False
-    options: dict = field(default_factory=dict)
-    init_state: Callable[[int, dict], dict] | None = None
-
-
-#: The registry of step rules, by name. Extend it with :func:`register_method`.
-METHODS: dict[str, Method] = {}
-
-
-def register_method(method: Method) -> Method:
-    """Add (or replace) a step rule in :data:`METHODS`; returns it.
-
-    Examples
-    --------
-    >>> sorted(METHODS)
-    ['dls', 'lm', 'newton', 'pinv', 'transpose']
-    """
-    METHODS[method.name] = method
-    return method
-
-
-def newton_step(J: np.ndarray, F: np.ndarray, state: dict, options: dict
-                ) -> tuple[np.ndarray, np.ndarray]:
-    """The Newton-Raphson step: solve ``J h = F`` by Gauss elimination, stacked.
-
-    All K systems go to one ``np.linalg.solve`` call (LU with partial pivoting). A problem
-    is flagged singular, and gets ``h = 0``, when its Jacobian is exactly singular (a zero
-    pivot: LAPACK's ``LinAlgError`` is caught and only that problem is flagged) or when
-    the step is absurdly large for the residual, ``‖F‖ ≤ rcond · ‖J‖_F · ‖h‖``, which
-    happens only if σ_min(J)/σ_max(J) ≲ √n · rcond (since ‖F‖ = ‖J h‖ ≥ σ_min ‖h‖).
-
-    Parameters
-    ----------
-    J : numpy.ndarray, shape (K, n, n)
-    F : numpy.ndarray, shape (K, n)
-    state : dict
-        Unused by Newton.
-    options : dict
-        ``rcond`` (default :data:`SINGULAR_RCOND`).
-
-    Returns
-    -------
-    h : numpy.ndarray, shape (K, n)
-    singular : numpy.ndarray of bool, shape (K,)
-
-    Examples
-    --------
-    >>> J = np.array([[[2.0, 0.0], [0.0, 4.0]], [[1.0, 2.0], [2.0, 4.0]]])
-    >>> h, singular = newton_step(J, np.array([[2.0, 2.0], [1.0, 1.0]]), {}, {})
-    >>> h.tolist(), singular.tolist()
-    ([[1.0, 0.5], [0.0, 0.0]], [False, True])
-    """
-    rcond = positive_float(options.get("rcond", SINGULAR_RCOND), "rcond", allow_zero=True)
-    singular = np.zeros(F.shape[0], dtype=bool)
-    h = np.zeros(F.shape)
-    with np.errstate(all="ignore"):
-        try:
-            h = np.linalg.solve(J, F[..., None])[..., 0]
-        except np.linalg.LinAlgError:  # some matrix has an exactly zero pivot
-            exact = np.linalg.det(J) == 0
-            singular |= exact
-            good = np.flatnonzero(~exact)
-            if good.size:
-                h[good] = np.linalg.solve(J[good], F[good][..., None])[..., 0]
-        size = np.linalg.norm(h, axis=-1)
-        huge = np.linalg.norm(F, axis=-1) <= rcond * np.linalg.norm(J, axis=(-2, -1)) * size
-        singular |= (huge & (size > 0)) | ~np.all(np.isfinite(h), axis=-1)
-    h[singular] = 0.0
-    return h, singular
-
-
-register_method(Method("newton", newton_step, square=True, options={"rcond": SINGULAR_RCOND}))
-
-
 # ---------------------------------------------------------------------------- reachability
-class Reachability(NamedTuple):
-    """An arm's answer to "can these targets be reached?".
-
-    Attributes
-    ----------
-    distance : numpy.ndarray, shape (N,)
-        Distance from each target to the closest reachable target (0 if reachable).
-    closest_q : numpy.ndarray, shape (N, n)
-        For an unreachable target, a configuration reaching the closest reachable target
-        (for a reachable one any finite configuration: it is not used).
-    """
-
-    distance: np.ndarray
-    closest_q: np.ndarray
+ReachabilityHook = Callable[[Any, np.ndarray, str, float], "Reachability | None"]
 
 
-ReachabilityHook = Callable[[Any, np.ndarray, str], "Reachability | None"]
+def default_reachability(arm: Any, target: np.ndarray, task: str, slack: float = 0.0
+                         ) -> Reachability | None:
+    """The reachability hook :func:`solve` uses unless told otherwise: the arm's own answer.
 
-
-def _annulus_closest(lengths: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Distance from points ``p`` (N, 2) to the workspace annulus of a planar chain, and a
-    configuration (N, k) reaching the closest annulus point."""
-    k = lengths.size
-    r = np.hypot(p[:, 0], p[:, 1])
-    alpha = np.arctan2(p[:, 1], p[:, 0])
-    if k == 0:
-        return r, np.zeros((p.shape[0], 0))
-    total = float(lengths.sum())
-    longest = int(np.argmax(lengths))
-    r_min = max(0.0, 2.0 * float(lengths[longest]) - total)
-    distance = np.maximum(r - total, 0.0) + np.maximum(r_min - r, 0.0)
-    # outside: all links stretched towards the target; inside: the longest link towards it,
-    # every other link folded back (absolute angles alpha + pi); anywhere else: unused
-    folded = np.full(k, np.pi)
-    folded[longest] = 0.0
-    inner = r < r_min
-    phi = alpha[:, None] + np.where(inner[:, None], folded, 0.0)
-    q = np.diff(phi, axis=-1, prepend=0.0)
-    return distance, q
-
-
-def planar_reachability(arm: PlanarArm, target: np.ndarray, task: str) -> Reachability:
-    """Reachability of targets for a :class:`~ikcourse.arm.PlanarArm`.
-
-    * position: the tip must lie in the annulus ``r_min ≤ ‖(x, y)‖ ≤ r_max``;
-    * pose: the wrist ``(x, y) − L_n (cos φ, sin φ)`` must be reachable by the first
-      n − 1 links (for one link: the wrist is the base). The closest pose keeps φ.
-
-    Parameters
-    ----------
-    arm : PlanarArm
-    target : numpy.ndarray, shape (N, 2) or (N, 3)
-    task : {"position", "pose"}
-
-    Returns
-    -------
-    Reachability
+    Asks ``arm.reachability(target, task, slack)`` if the arm defines it (both course arms
+    do), and otherwise returns None ("unknown": the solver then just iterates).
 
     Examples
     --------
-    >>> arm = PlanarArm([2.0, 1.0])
-    >>> r = planar_reachability(arm, np.array([[5.0, 0.0], [0.5, 0.0], [2.0, 0.0]]), "position")
-    >>> r.distance.tolist()
-    [2.0, 0.5, 0.0]
-    >>> arm.fk(r.closest_q[:2]).round(6).tolist()
-    [[3.0, 0.0], [1.0, 0.0]]
-    """
-    lengths = arm.lengths
-    if task == "position":
-        return Reachability(*_annulus_closest(lengths, target[:, :2]))
-    phi = target[:, 2]
-    wrist = target[:, :2] - lengths[-1] * np.stack([np.cos(phi), np.sin(phi)], axis=-1)
-    distance, q_sub = _annulus_closest(lengths[:-1], wrist)
-    q_last = phi - q_sub.sum(axis=-1)
-    return Reachability(distance, np.concatenate([q_sub, q_last[:, None]], axis=-1))
-
-
-def default_reachability(arm: Any, target: np.ndarray, task: str) -> Reachability | None:
-    """The reachability hook :func:`solve` uses unless told otherwise.
-
-    Asks ``arm.reachability(target, task)`` if the arm defines it, uses
-    :func:`planar_reachability` for a :class:`~ikcourse.arm.PlanarArm`, and otherwise
-    returns None ("unknown": the solver then just iterates).
-
-    Examples
-    --------
+    >>> from ikcourse import PlanarArm
+    >>> default_reachability(PlanarArm([2.0, 1.0]), np.array([[5.0, 0.0]]), "position").gap.tolist()
+    [2.0]
     >>> default_reachability(object(), np.zeros((1, 2)), "position") is None
     True
     """
     hook = getattr(arm, "reachability", None)
-    if callable(hook):
-        return hook(target, task)
-    if isinstance(arm, PlanarArm):
-        return planar_reachability(arm, target, task)
-    return None
-
-
-# ---------------------------------------------------------------------------- the other methods
-register_method(Method("transpose", _methods.transpose_step,
-                       options={"rcond": _methods.GRADIENT_RCOND}))
-register_method(Method("pinv", _methods.pinv_step, options={"rcond": _methods.PINV_RCOND}))
-register_method(Method("dls", _methods.dls_step,
-                       options={"damping": _methods.DLS_DAMPING, "rcond": _methods.GRADIENT_RCOND}))
-register_method(Method("lm", _methods.lm_step,
-                       options={"damping": _methods.LM_DAMPING, "up": _methods.LM_UP,
-                                "down": _methods.LM_DOWN, "rcond": _methods.GRADIENT_RCOND},
-                       init_state=_methods.lm_init))
+    return hook(target, task, slack) if callable(hook) else None
 
 
 # ---------------------------------------------------------------------------- joint limits
@@ -472,21 +294,10 @@ def _iterate(arm: Any, tgt: np.ndarray, q: np.ndarray, task: str, rule: Method, 
     if limits is not None:
         # stopped for another reason with a joint pressed against a finite limit
         lo, hi = limits
-        at = np.any(np.isclose(q, lo, rtol=0, atol=1e-12) | np.isclose(q, hi, rtol=0, atol=1e-12),
+        at = np.any(np.isclose(q, lo, rtol=0, atol=LIMIT_SLACK) | np.isclose(q, hi, rtol=0, atol=LIMIT_SLACK),
                     axis=-1)
         reason[np.isin(reason, ("max_iter", "stalled")) & at] = "limits"
     return F, err, iterations, hist_q, hist_e
-
-
-#: Reasons after which the robust mode tries another start.
-RETRY_REASONS: tuple[str, ...] = ("singular", "max_iter", "stalled", "limits")
-
-
-def _pad_history(h: np.ndarray, length: int) -> np.ndarray:
-    """Repeat the last entry of a history (axis 0) up to ``length`` entries."""
-    if h.shape[0] >= length:
-        return h
-    return np.concatenate([h, np.repeat(h[-1:], length - h.shape[0], axis=0)], axis=0)
 
 
 # ---------------------------------------------------------------------------- solve
@@ -500,7 +311,8 @@ def solve(arm: Any, target: ArrayLike, q0: ArrayLike, method: str = "newton",
 
     Parameters
     ----------
-    arm : PlanarArm or any object with ``n``, ``resolve_task``, ``residual``, ``jacobian``
+    arm : Arm
+        Any arm answering :class:`ikcourse.protocol.Arm` (``PlanarArm``, ``SpatialArm``).
     target : array_like, shape (m,) or B + (m,)
         Desired ``(x, y)`` (position task) or ``(x, y, φ)`` (pose task) for a PlanarArm.
     q0 : array_like, shape (n,) or B + (n,)
@@ -518,11 +330,16 @@ def solve(arm: Any, target: ArrayLike, q0: ArrayLike, method: str = "newton",
         Record the iterates and errors; default True for one problem, False for a batch.
         With restarts, the history is that of the attempt that produced ``q``.
     reachability : callable or None
-        ``reachability(arm, target (N, m), task) -> Reachability | None``; targets farther
-        than ``tol`` from the reachable set are reported "unreachable" without iterating,
-        with ``q`` the closest configuration (with ``bounds``: shifted by 2π into the limits;
-        if it does not fit them, ``q`` is where the projected iteration from ``q0`` gets,
-        still reported "unreachable"). None skips the check.
+        ``reachability(arm, target (N, m), task, slack) -> Reachability | None`` (default: ask
+        the arm); targets farther than ``tol + slack`` from the reachable set are reported
+        "unreachable" without iterating, with ``q`` the closest configuration (with
+        ``bounds``: shifted by 2π into the limits; if it does not fit them, ``q`` is where the
+        projected iteration from ``q0`` gets, still reported "unreachable"). ``slack`` is the
+        rounding of a computed tip (:data:`ikcourse.tolerances.ROUNDING` · n · ``arm.scale``):
+        a target between ``tol`` and ``tol + slack`` outside is iterated and, if no attempt
+        converges, reported "unreachable". Targets on a boundary of the workspace (solved
+        only at a singular configuration) get the boundary configuration as their first
+        restart. None skips the check.
     bounds : array_like, shape (n, 2), optional
         Joint limits ``(lower, upper)`` per joint, radians (±inf: free). Every iterate is
         clipped into them (projected steps), ``q0`` must lie inside, restarts are drawn
@@ -542,8 +359,8 @@ def solve(arm: Any, target: ArrayLike, q0: ArrayLike, method: str = "newton",
     seed : int
         Seed of the random restarts.
     closed_form : bool
-        Use closed-form solutions as restart points where they exist (2-link position,
-        3-link pose: :func:`ikcourse.seeding.closed_form_candidates`).
+        Use the arm's closed-form solutions (``arm.closed_form``: 2-link position, 3-link
+        pose, the PUMA's 8 branches) as restart points where they exist.
     **options
         Options of the method (Newton: ``rcond``; dls: ``damping`` λ; lm: ``damping``
         λ_0, ``up``, ``down``; see :mod:`ikcourse.methods`).
@@ -597,6 +414,48 @@ def solve(arm: Any, target: ArrayLike, q0: ArrayLike, method: str = "newton",
     >>> solve(unit, [0.0, 1.5], [0.1, 0.1], method="lm", bounds=[[-0.5, 0.5], [-2.0, 2.0]]).reason
     'limits'
     """
+    p = _screen(arm, target, q0, method, task, tol, max_iter, history, bounds, restarts, seed,
+                closed_form, options)
+    reach = _reach(p, reachability)
+    seeds = _seed(p, reach)
+    run = _attempts(p, reach, seeds)
+    return _pack(p, run)
+
+
+# ---------------------------------------------------------------------------- the pipeline
+@dataclass
+class _Problem:
+    """A screened call of :func:`solve`: N problems of n joints, targets (N, m)."""
+
+    arm: Any
+    rule: Method
+    opts: dict
+    task: str
+    tol: float
+    max_iter: int
+    record: bool
+    limits: tuple[np.ndarray, np.ndarray] | None
+    restarts: int
+    seed: int
+    closed_form: bool
+    batch_shape: tuple[int, ...]
+    batched: bool
+    tgt: np.ndarray
+    q: np.ndarray
+
+    @property
+    def N(self) -> int:
+        return self.tgt.shape[0]
+
+    @property
+    def n(self) -> int:
+        return self.q.shape[1]
+
+
+def _screen(arm, target, q0, method, task, tol, max_iter, history, bounds, restarts, seed,
+            closed_form, options) -> _Problem:
+    """Validate every argument of :func:`solve` (a ``ValueError`` naming it) and flatten the batch."""
+    arm = require_arm(arm)
     method = choice(method, "method", tuple(METHODS))
     rule = METHODS[method]
     tol = positive_float(tol, "tol")
@@ -609,135 +468,252 @@ def solve(arm: Any, target: ArrayLike, q0: ArrayLike, method: str = "newton",
     if unknown:
         raise ValueError(f"method={method!r} has no option(s) {', '.join(map(repr, unknown))}; "
                          f"it accepts {sorted(rule.options) or 'none'}")
-    opts = {**rule.options, **options}
     if history is not None and not isinstance(history, bool):
         raise ValueError(f"history must be True, False or None, got {history!r}")
-
     target = as_float_array(target, "target", ndim_min=1)
     task = arm.resolve_task(target, task)
     n = int(arm.n)
+    m = int(arm.task_dim(task))
     q0 = as_float_array(q0, "q0", last_dim=n, ndim_min=1)
     limits = as_bounds(bounds, n)
     if limits is not None and np.any((q0 < limits[0]) | (q0 > limits[1])):
         raise ValueError(f"q0 must lie within the joint limits bounds, got q0={q0.tolist()} "
                          f"for bounds={np.stack(limits, axis=-1).tolist()}")
+    lead = target.shape[:_target_axes(target, m)]
     try:
-        batch_shape = np.broadcast_shapes(target.shape[:-1], q0.shape[:-1])
+        batch_shape = np.broadcast_shapes(lead, q0.shape[:-1])
     except ValueError as exc:
         raise ValueError(f"target {target.shape} and q0 {q0.shape} have leading shapes that "
                          f"do not broadcast") from exc
-    batched = len(batch_shape) > 0
-    record = (not batched) if history is None else history
-    N = int(np.prod(batch_shape)) if batched else 1
-    m = target.shape[-1]
-    tgt = np.broadcast_to(target, batch_shape + (m,)).reshape(N, m)
+    tail = target.shape[len(lead):]
+    N = int(np.prod(batch_shape)) if batch_shape else 1
+    tgt = np.broadcast_to(target, batch_shape + tail).reshape((N,) + tail)
     q = np.broadcast_to(q0, batch_shape + (n,)).reshape(N, n).copy()
-
-    F0 = np.array(arm.residual(q[:1], tgt[:1], task), dtype=float)
-    m_rows = F0.shape[-1]
-    if rule.square and m_rows != n:
+    if rule.square and m != n:
         raise ValueError(
-            f"method={method!r} needs a square Jacobian, but task={task!r} has m={m_rows} rows "
+            f"method={method!r} needs a square Jacobian, but task={task!r} has m={m} rows "
             f"and the arm n={n} joints; use method='pinv' or method='dls' for m != n")
+    record = (not batch_shape) if history is None else history
+    return _Problem(arm, rule, {**rule.options, **options}, task, tol, max_iter, record, limits,
+                    restarts, seed, closed_form, batch_shape, bool(batch_shape), tgt, q)
 
-    reason = np.full(N, "max_iter", dtype="<U32")   # room for reasons a later method adds
-    done = np.zeros(N, dtype=bool)
-    far_unfit = np.zeros(N, dtype=bool)     # unreachable, closest point outside the limits
 
-    # arm-specific reachability: unreachable targets are not iterated
-    if reachability is not None:
-        answer = reachability(arm, tgt, task)
-        if answer is not None:
-            far = np.asarray(answer.distance) > tol
-            if far.any():
-                closest = np.asarray(answer.closest_q, dtype=float)[far]
-                if limits is not None:
-                    # the closest configuration, if some 2π shift fits the limits; else the
-                    # projected iteration from q0 finds the closest it can (still unreachable)
-                    closest, fits = _seeding.shift_into_bounds(closest, limits[0], limits[1])
-                    idx = np.flatnonzero(far)
-                    far_unfit[idx[~fits]] = True
-                    far[idx[~fits]] = False
-                    closest = closest[fits]
-                q[far] = closest
-                reason[far] = "unreachable"
-                done |= far
+def _target_axes(target: np.ndarray, m: int) -> int:
+    """Leading (batch) axes of a target array: all but its last, or all but the trailing (4, 4)
+    of a spatial pose given as matrices (m = 6 rows, 16 numbers)."""
+    if target.ndim >= 2 and target.shape[-2:] == (4, 4) and m == 6:
+        return target.ndim - 2
+    return target.ndim - 1
 
-    # closed-form solutions: restart points, and a proof when all of them violate the limits
-    candidates = None
-    if closed_form and (restarts > 0 or limits is not None) and (~done).any():
-        candidates = _seeding.closed_form_candidates(arm, tgt, task, tol)
+
+@dataclass
+class _Reach:
+    """What the reachability screen found: per problem reasons so far, and where to fall back."""
+
+    reason: np.ndarray          # (N,) "unreachable" for targets not to iterate, else "max_iter"
+    done: np.ndarray            # (N,) not iterated
+    far_unfit: np.ndarray       # (N,) unreachable, closest configuration outside the limits
+    border: np.ndarray          # (N,) within rounding of unreachable: iterate, else unreachable
+    closest_q: np.ndarray | None  # (N, n)
+    boundary: np.ndarray        # (N,) on a boundary: closest_q solves it, a first restart
+
+
+def _reach(p: _Problem, reachability: ReachabilityHook | None) -> _Reach:
+    """Screen the targets: unreachable ones get the closest configuration and are not iterated."""
+    N = p.N
+    out = _Reach(np.full(N, "max_iter", dtype="<U32"), np.zeros(N, dtype=bool),
+                 np.zeros(N, dtype=bool), np.zeros(N, dtype=bool), None, np.zeros(N, dtype=bool))
+    if reachability is None or N == 0:
+        return out
+    slack = ROUNDING * p.n * float(p.arm.scale)
+    answer = reachability(p.arm, p.tgt, p.task, p.tol + slack)
+    if answer is None:
+        return out
+    gap = np.asarray(answer.gap, dtype=float)
+    closest = np.asarray(answer.closest_q, dtype=float)
+    far = gap > p.tol + slack
+    out.border = (gap > p.tol) & ~far
+    out.boundary = np.asarray(answer.boundary, dtype=bool) & ~far
+    out.closest_q = closest
+    if far.any():
+        q_far = closest[far]
+        if p.limits is not None:
+            # the closest configuration, if some 2π shift fits the limits; else the projected
+            # iteration from q0 finds the closest it can (still unreachable)
+            q_far, fits = _seeding.shift_into_bounds(q_far, p.limits[0], p.limits[1])
+            idx = np.flatnonzero(far)
+            out.far_unfit[idx[~fits]] = True
+            far[idx[~fits]] = False
+            q_far = q_far[fits]
+        p.q[far] = q_far
+        out.reason[far] = "unreachable"
+        out.done |= far
+    return out
+
+
+@dataclass
+class _Seeds:
+    """Restart points per problem, nearest to the start first, and the limits proof."""
+
+    q: np.ndarray | None        # (N, S, n)
+    ok: np.ndarray | None       # (N, S)
+    proven: np.ndarray          # (N,) every exact solution violates the limits
+
+    def count(self, N: int) -> np.ndarray:
+        return self.ok.sum(axis=-1) if self.ok is not None else np.zeros(N, dtype=int)
+
+
+def _seed(p: _Problem, reach: _Reach) -> _Seeds:
+    """Restart points: the boundary configuration of a boundary target, then the arm's closed form."""
+    N = p.N
     proven = np.zeros(N, dtype=bool)
-    if candidates is not None:
-        cand_q, cand_ok = candidates
-        if limits is not None:
-            cand_q, inside = _seeding.shift_into_bounds(cand_q, limits[0], limits[1])
-            cand_ok = cand_ok & inside
-        # nearest to the start first
-        dist = np.linalg.norm(wrap_angle(cand_q - q[:, None, :]), axis=-1)
-        order = np.argsort(np.where(cand_ok, dist, np.inf), axis=-1, kind="stable")
-        cand_q = np.take_along_axis(cand_q, order[..., None], axis=1)
-        cand_ok = np.take_along_axis(cand_ok, order, axis=1)
-        proven = ~done & ~far_unfit & ~cand_ok.any(axis=-1) if limits is not None else proven
-        candidates = (cand_q, cand_ok)
+    if not (p.restarts > 0 or p.limits is not None) or not (~reach.done).any():
+        return _Seeds(None, None, proven)
+    parts_q, parts_ok, complete = [], [], False
+    if reach.closest_q is not None and p.restarts > 0:
+        parts_q.append(reach.closest_q[:, None, :])
+        parts_ok.append(reach.boundary[:, None])
+    hook = getattr(p.arm, "closed_form", None) if p.closed_form else None
+    form = hook(p.tgt, p.task) if callable(hook) else None
+    if form is not None:
+        parts_q.append(np.asarray(form[0], dtype=float))
+        parts_ok.append(np.asarray(form[1], dtype=bool) & np.all(np.isfinite(form[0]), axis=-1))
+        complete = bool(form[2])
+    if not parts_q:
+        return _Seeds(None, None, proven)
+    cand_q = np.nan_to_num(np.concatenate(parts_q, axis=1))
+    cand_ok = np.concatenate(parts_ok, axis=1)
+    if p.limits is not None:
+        cand_q, inside = _seeding.shift_into_bounds(cand_q, p.limits[0], p.limits[1])
+        cand_ok = cand_ok & inside
+        if complete:       # closed-form rows come last; the boundary row is one of them too
+            proven = ~reach.done & ~reach.far_unfit & ~cand_ok.any(axis=-1)
+    dist = np.linalg.norm(wrap_angle(cand_q - p.q[:, None, :]), axis=-1)
+    order = np.argsort(np.where(cand_ok, dist, np.inf), axis=-1, kind="stable")
+    return _Seeds(np.take_along_axis(cand_q, order[..., None], axis=1),
+                  np.take_along_axis(cand_ok, order, axis=1), proven)
 
-    F, err, iterations, hq, he = _iterate(arm, tgt, q, task, rule, opts, tol, max_iter, record,
-                                          reason, done.copy(), limits)
-    attempts = np.ones(N, dtype=int)
-    total = iterations.copy()
-    if record:
-        hq, he = np.stack(hq), np.stack(he)
 
-    if restarts > 0:
-        starts = _seeding.random_starts(n, restarts, seed, limits)
-        n_cand = candidates[1].sum(axis=-1) if candidates is not None else np.zeros(N, dtype=int)
-        for r in range(1, restarts + 1):
-            retry = np.flatnonzero(np.isin(reason, RETRY_REASONS) & ~proven & ~far_unfit)
-            if retry.size == 0:
-                break
-            q_r = np.empty((retry.size, n))
-            use_cand = n_cand[retry] >= r
-            if use_cand.any():
-                q_r[use_cand] = candidates[0][retry[use_cand], r - 1]
-            rand = ~use_cand
-            if rand.any():
-                q_r[rand] = starts[(r - 1 - n_cand[retry[rand]])]
-            reason_r = np.full(retry.size, "max_iter", dtype="<U11")
-            F_r, err_r, it_r, hq_r, he_r = _iterate(
-                arm, tgt[retry], q_r, task, rule, opts, tol, max_iter, record, reason_r,
-                np.zeros(retry.size, dtype=bool), limits)
-            q[retry], F[retry], err[retry] = q_r, F_r, err_r
-            reason[retry], iterations[retry] = reason_r, it_r
-            total[retry] += it_r
-            attempts[retry] += 1
-            if record:
-                hq_r, he_r = np.stack(hq_r), np.stack(he_r)
-                length = max(hq.shape[0], hq_r.shape[0])
-                hq, he = _pad_history(hq, length), _pad_history(he, length)
-                hq[:, retry] = _pad_history(hq_r, length)
-                he[:, retry] = _pad_history(he_r, length)
-    reason[proven & (reason != "converged")] = "limits"
-    reason[far_unfit] = "unreachable"
+@dataclass
+class _Run:
+    """The state of N problems after the attempts."""
 
-    residual = err
-    success = reason == "converged"
-    reached = tgt + F
-    if not batched:
-        k = int(iterations[0])
-        return IKResult(q=q[0], success=bool(success[0]), iterations=k,
-                        residual=float(residual[0]), reason=str(reason[0]),
-                        history=None if hq is None else hq[:k + 1, 0],
-                        errors=None if he is None else he[:k + 1, 0],
-                        reached=reached[0], attempts=int(attempts[0]), method=method, tol=tol,
-                        total_iterations=int(total[0]))
-    if record:
-        length = int(iterations.max()) + 1
+    F: np.ndarray
+    err: np.ndarray
+    iterations: np.ndarray
+    attempts: np.ndarray
+    total: np.ndarray
+    reason: np.ndarray
+    hq: np.ndarray | None
+    he: np.ndarray | None
+
+
+def _attempts(p: _Problem, reach: _Reach, seeds: _Seeds) -> _Run:
+    """The first attempt from q0, then the restarts of the robust mode; the final reasons."""
+    reason = reach.reason
+    F, err, iterations, hq, he = _iterate(p.arm, p.tgt, p.q, p.task, p.rule, p.opts, p.tol,
+                                          p.max_iter, p.record, reason, reach.done.copy(), p.limits)
+    run = _Run(F, err, iterations, np.ones(p.N, dtype=int), iterations.copy(), reason,
+               np.stack(hq) if p.record else None, np.stack(he) if p.record else None)
+    if p.restarts > 0:
+        _restart(p, reach, seeds, run)
+    reason[seeds.proven & (reason != "converged")] = "limits"
+    reason[reach.far_unfit] = "unreachable"
+    _border_fallback(p, reach, run)
+    return run
+
+
+def _restart(p: _Problem, reach: _Reach, seeds: _Seeds, run: _Run) -> None:
+    """Retry failed problems from the seeds, then from seeded random starts (in place)."""
+    starts = _seeding.random_starts(p.n, p.restarts, p.seed, p.limits)
+    n_cand = seeds.count(p.N)
+    for r in range(1, p.restarts + 1):
+        retry = np.flatnonzero(np.isin(run.reason, RETRY_REASONS) & ~seeds.proven & ~reach.far_unfit)
+        if retry.size == 0:
+            break
+        q_r = np.empty((retry.size, p.n))
+        use_cand = n_cand[retry] >= r
+        if use_cand.any():
+            q_r[use_cand] = seeds.q[retry[use_cand], r - 1]
+        rand = ~use_cand
+        if rand.any():
+            q_r[rand] = starts[(r - 1 - n_cand[retry[rand]])]
+        reason_r = np.full(retry.size, "max_iter", dtype="<U11")
+        F_r, err_r, it_r, hq_r, he_r = _iterate(
+            p.arm, p.tgt[retry], q_r, p.task, p.rule, p.opts, p.tol, p.max_iter, p.record,
+            reason_r, np.zeros(retry.size, dtype=bool), p.limits)
+        p.q[retry], run.F[retry], run.err[retry] = q_r, F_r, err_r
+        run.reason[retry], run.iterations[retry] = reason_r, it_r
+        run.total[retry] += it_r
+        run.attempts[retry] += 1
+        if p.record:
+            hq_r, he_r = np.stack(hq_r), np.stack(he_r)
+            length = max(run.hq.shape[0], hq_r.shape[0])
+            run.hq, run.he = _pad_history(run.hq, length), _pad_history(run.he, length)
+            run.hq[:, retry] = _pad_history(hq_r, length)
+            run.he[:, retry] = _pad_history(he_r, length)
+
+
+def _border_fallback(p: _Problem, reach: _Reach, run: _Run) -> None:
+    """A target within rounding of unreachable that no attempt solved is "unreachable"; it keeps
+    the closest configuration when that gets closer than the iteration did (in place)."""
+    fail = np.flatnonzero(reach.border & (run.reason != "converged"))
+    if fail.size == 0:
+        return
+    run.reason[fail] = "unreachable"
+    q_c = reach.closest_q[fail]
+    if p.limits is not None:
+        q_c, fits = _seeding.shift_into_bounds(q_c, p.limits[0], p.limits[1])
+    else:
+        fits = np.ones(fail.size, dtype=bool)
+    F_c = np.asarray(p.arm.residual(q_c, p.tgt[fail], p.task), dtype=float)
+    better = fits & (np.linalg.norm(F_c, axis=-1) < run.err[fail])
+    idx = fail[better]
+    p.q[idx], run.F[idx], run.err[idx] = q_c[better], F_c[better], np.linalg.norm(F_c[better], axis=-1)
+
+
+def _pack(p: _Problem, run: _Run) -> IKResult:
+    """The :class:`IKResult` of the problems, shaped like the batch (scalars for one problem)."""
+    method = p.rule.name
+    reached = _reached(p, run)
+    success = run.reason == "converged"
+    if not p.batched:
+        k = int(run.iterations[0])
+        return IKResult(q=p.q[0], success=bool(success[0]), iterations=k,
+                        residual=float(run.err[0]), reason=str(run.reason[0]),
+                        history=None if run.hq is None else run.hq[:k + 1, 0],
+                        errors=None if run.he is None else run.he[:k + 1, 0],
+                        reached=reached[0], attempts=int(run.attempts[0]), method=method,
+                        tol=p.tol, total_iterations=int(run.total[0]))
+    hq, he = run.hq, run.he
+    if p.record:
+        length = int(run.iterations.max()) + 1 if p.N else 1
         hq, he = hq[:length], he[:length]
-    return IKResult(q=q.reshape(batch_shape + (n,)), success=success.reshape(batch_shape),
-                    iterations=iterations.reshape(batch_shape),
-                    residual=residual.reshape(batch_shape), reason=reason.reshape(batch_shape),
-                    history=None if hq is None else hq.reshape((-1,) + batch_shape + (n,)),
-                    errors=None if he is None else he.reshape((-1,) + batch_shape),
-                    reached=reached.reshape(batch_shape + (m,)),
-                    attempts=attempts.reshape(batch_shape), method=method, tol=tol,
-                    total_iterations=total.reshape(batch_shape))
+    B, n = p.batch_shape, p.n
+    return IKResult(q=p.q.reshape(B + (n,)), success=success.reshape(B),
+                    iterations=run.iterations.reshape(B), residual=run.err.reshape(B),
+                    reason=run.reason.reshape(B),
+                    history=None if hq is None else hq.reshape((-1,) + B + (n,)),
+                    errors=None if he is None else he.reshape((-1,) + B),
+                    reached=reached.reshape(B + reached.shape[1:]),
+                    attempts=run.attempts.reshape(B), method=method, tol=p.tol,
+                    total_iterations=run.total.reshape(B))
+
+
+def _reached(p: _Problem, run: _Run) -> np.ndarray:
+    """Where q puts the tool, in the target's coordinates: ``target + F(q)`` for vector targets,
+    the tool's task coordinates otherwise (a spatial pose given as a matrix)."""
+    if p.tgt.ndim == 2:
+        return p.tgt + run.F
+    return np.asarray(p.arm.tool(p.q, p.task), dtype=float)
+
+
+#: Reasons after which the robust mode tries another start.
+RETRY_REASONS: tuple[str, ...] = ("singular", "max_iter", "stalled", "limits")
+
+
+def _pad_history(h: np.ndarray, length: int) -> np.ndarray:
+    """Repeat the last entry of a history (axis 0) up to ``length`` entries."""
+    if h.shape[0] >= length:
+        return h
+    return np.concatenate([h, np.repeat(h[-1:], length - h.shape[0], axis=0)], axis=0)

@@ -32,6 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ikcourse._validate import as_float_array, choice, positive_float
+from ikcourse.tolerances import ANGLE_RCOND
 
 SpatialTask = Literal["position", "pose"]
 TASKS: tuple[str, ...] = ("position", "pose")
@@ -537,6 +538,107 @@ class SpatialArm:
         return np.prod(np.linalg.svd(J, compute_uv=False), axis=-1)
 
     # ------------------------------------------------------------------ solver protocol
+    @property
+    def scale(self) -> float:
+        """The arm's size, Σ (|ai| + |di|) (= :attr:`reach`): lengths are compared relative to it."""
+        return self.reach
+
+    def task_dim(self, task: SpatialTask) -> int:
+        """Rows of a task: 6 for ``"pose"``, 3 for ``"position"``.
+
+        Examples
+        --------
+        >>> puma560().task_dim("pose")
+        6
+        """
+        return TASK_DIM[choice(task, "task", TASKS)]
+
+    def tool(self, q: ArrayLike, task: SpatialTask = "pose") -> np.ndarray:
+        """Where the tool is in the task's coordinates: the pose vector ``(p, rotation vector)``
+        (:func:`pose_vector`) or the position ``p``.
+
+        Examples
+        --------
+        >>> puma560().tool(np.zeros(6), "position").round(5).tolist()
+        [0.4521, -0.15005, 0.4318]
+        """
+        T = self.fk(q)
+        return pose_vector(T) if choice(task, "task", TASKS) == "pose" else T[..., :3, 3]
+
+    def displacement(self, start: ArrayLike, end: ArrayLike, task: SpatialTask = "pose") -> np.ndarray:
+        """The task-space step from ``start`` to ``end``: the pose error of ``end`` against ``start``
+        (:func:`pose_error`: position difference and the rotation vector of ``R_end R_startᵀ``),
+        or ``end − start`` for points. Poses as 4 x 4 matrices or pose vectors.
+
+        Examples
+        --------
+        >>> a = np.eye(4); b = homogeneous(rotation_from_vector([0.0, 0.0, 0.1]), [1.0, 0.0, 0.0])
+        >>> puma560().displacement(a, b).round(6).tolist()
+        [1.0, 0.0, 0.0, 0.0, 0.0, 0.1]
+        """
+        if choice(task, "task", TASKS) == "position":
+            return as_float_array(end, "end", last_dim=3) - as_float_array(start, "start", last_dim=3)
+        return pose_error(_as_matrix(end, "end"), _as_matrix(start, "start"))
+
+    def _is_puma(self) -> bool:
+        zero = (self.d[0], self.a[0], self.d[1], self.a[3], self.d[4], self.a[4], self.a[5])
+        twist = np.array([np.pi / 2, 0.0, -np.pi / 2, np.pi / 2, -np.pi / 2])
+        return (self.n == 6 and not np.any(np.abs(zero) > 1e-12)
+                and not np.any(np.abs(_wrap(self.alpha[:5] - twist)) > 1e-12))
+
+    def closed_form(self, target: ArrayLike, task: SpatialTask = "pose"
+                    ) -> tuple[np.ndarray, np.ndarray, bool] | None:
+        """The 8 closed-form branches (:func:`puma_closed_form`) of a PUMA-like arm's pose targets.
+
+        Returns ``(q (N, 8, 6), ok (N, 8), complete=False)`` (at the wrist singularity there are
+        infinitely many solutions), or None for another arm or the position task. Never raises.
+
+        Examples
+        --------
+        >>> arm = puma560()
+        >>> q, ok, complete = arm.closed_form(arm.fk(np.array([[0.3, 0.6, -0.9, 0.4, 0.8, -0.5]])))
+        >>> q.shape, bool(ok.all()), complete
+        ((1, 8, 6), True, False)
+        """
+        if task != "pose" or not self._is_puma():
+            return None
+        rows = _puma_rows(self, _as_matrix(target, "target"), clip=False)
+        ok = np.all(np.isfinite(rows), axis=-1)
+        return _wrap(np.nan_to_num(rows)), ok, False
+
+    def reachability(self, target: ArrayLike, task: SpatialTask = "pose", slack: float = 0.0):
+        """Which pose targets a PUMA-like arm reaches (None: unknown, for other arms and tasks).
+
+        A pose is reachable when some branch of :func:`puma_closed_form` exists (its wrist
+        centre is within reach, to ``slack``). For an unreachable one, ``closest_q`` is the
+        branch with the arcsin/arccos arguments clipped that comes closest (the wrist centre
+        moved onto the edge of its reach, the orientation kept) and ``gap`` its ‖F‖.
+
+        Examples
+        --------
+        >>> arm = puma560()
+        >>> far = homogeneous(np.eye(3), [2.0, 0.0, 0.0])
+        >>> rep = arm.reachability(np.stack([arm.fk(np.full(6, 0.3)), far]))
+        >>> rep.reachable.tolist(), bool(rep.gap[1] > 1.0)
+        ([True, False], True)
+        """
+        from ikcourse.workspace import Reachability
+
+        if task != "pose" or not self._is_puma():
+            return None
+        T = _as_matrix(target, "target")
+        exact = _puma_rows(self, T, clip=False)
+        clipped = _puma_rows(self, T, clip=True)
+        F = self.residual(np.nan_to_num(clipped), T[..., None, :, :])
+        err = np.where(np.all(np.isfinite(clipped), axis=-1), np.linalg.norm(F, axis=-1), np.inf)
+        best = np.argmin(err, axis=-1)
+        gap = np.take_along_axis(err, best[..., None], axis=-1)[..., 0]
+        exists = np.any(np.all(np.isfinite(exact), axis=-1), axis=-1)
+        gap = np.where(exists, 0.0, gap)
+        closest = np.take_along_axis(np.nan_to_num(clipped), best[..., None, None], axis=-2)[..., 0, :]
+        return Reachability(gap=gap, closest_q=_wrap(closest), boundary=np.zeros(gap.shape, dtype=bool),
+                            reachable=gap <= slack)
+
     def resolve_task(self, target: ArrayLike, task: SpatialTask | None = None) -> str:
         """The task a target asks for, from its shape.
 
@@ -606,6 +708,12 @@ class SpatialArm:
         if _target_form(target) == "vector":
             target = pose_matrix(target)
         return pose_error(T, target)
+
+
+def _as_matrix(target: ArrayLike, name: str) -> np.ndarray:
+    """A pose target as homogeneous matrices (..., 4, 4), from matrices or pose vectors."""
+    t = as_float_array(target, name)
+    return pose_matrix(t) if _target_form(t) == "vector" else as_pose(t, name)
 
 
 def _target_form(t: np.ndarray) -> str | None:
@@ -751,8 +859,19 @@ def puma_closed_form(arm: SpatialArm, target: ArrayLike) -> np.ndarray:
     Returns
     -------
     numpy.ndarray, shape (..., 8, 6)
-        Order: shoulder (2) × elbow (2) × wrist (2), angles wrapped to (−π, π]. Rows of a pose
-        out of reach are NaN.
+        Order: shoulder (2) × elbow (2) × wrist (2), angles wrapped to (−π, π]. Every row that
+        is not NaN solves the pose (to rounding); a row is NaN only where its branch does not
+        exist (the wrist centre out of reach of that shoulder/elbow branch). Arguments of
+        arcsin/arccos rounded just outside [−1, 1] (a stretched elbow) are clipped.
+
+    Notes
+    -----
+    **The wrist singularity** (θ5 = 0 or π: the axes of joints 4 and 6 line up): only θ4 + θ6
+    (θ5 = 0) or θ6 − θ4 (θ5 = π) is determined, and infinitely many rows solve the pose. The
+    function then returns the representative **θ4 = 0** with θ6 carrying the sum (or
+    difference), and the two wrist rows coincide. Near the singularity θ4 is computed from
+    the wrist axis and θ6 from the rotation that is left, so a rounding error of θ4 (it grows
+    like ε / |sin θ5|) is absorbed by θ6 and the pose stays exact to rounding.
 
     Examples
     --------
@@ -761,6 +880,10 @@ def puma_closed_form(arm: SpatialArm, target: ArrayLike) -> np.ndarray:
     >>> Q = puma_closed_form(arm, arm.fk(q))
     >>> Q.shape, float(np.abs(arm.residual(Q, arm.fk(q))).max()) < 1e-12
     ((8, 6), True)
+    >>> T0 = arm.fk([0.3, 0.6, -0.9, 0.4, 0.0, -0.5])            # θ5 = 0: the wrist singularity
+    >>> Q0 = puma_closed_form(arm, T0)
+    >>> float(np.abs(arm.residual(Q0, T0)).max()) < 1e-12, float(Q0[0, 3]), round(float(Q0[0, 5]), 6)
+    (True, 0.0, -0.1)
     """
     if not isinstance(arm, SpatialArm) or arm.n != 6:
         raise ValueError(f"arm must be a 6-joint SpatialArm, got {arm!r}")
@@ -769,20 +892,28 @@ def puma_closed_form(arm: SpatialArm, target: ArrayLike) -> np.ndarray:
     if np.any(np.abs(zero) > 1e-12) or np.any(np.abs(wrap_joints(arm.alpha[:5] - twist)) > 1e-12):
         raise ValueError("arm must have the PUMA structure (see puma_closed_form's docstring)")
     T = as_pose(target, "target")
+    return _wrap(_puma_rows(arm, T, clip=False))
+
+
+def _puma_rows(arm: SpatialArm, T: np.ndarray, clip: bool) -> np.ndarray:
+    """The 8 rows of :func:`puma_closed_form` for poses T (..., 4, 4), not wrapped. With
+    ``clip`` the arcsin/arccos arguments are clipped into [−1, 1] however far outside they
+    are (every row finite: the configurations that get the wrist centre closest); without it
+    only by rounding (:data:`ikcourse.tolerances.ANGLE_RCOND`), and rows beyond are NaN."""
     a2, a3, d3, d4, d6 = arm.a[1], arm.a[2], arm.d[2], arm.d[3], arm.d[5]
     R = T[..., :3, :3]
     c = T[..., :3, 3] - d6 * R[..., :, 2]                      # wrist centre
     cx, cy, cz = c[..., 0], c[..., 1], c[..., 2]
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore", divide="ignore"):
         r = np.hypot(cx, cy)
-        s = np.arcsin(np.clip(d3 / r, -1.0, 1.0)) + np.where(np.abs(d3) > r, np.nan, 0.0)
+        s = _arc(np.arcsin, np.where(r > 0, d3 / np.where(r > 0, r, 1.0), np.sign(d3) * np.inf + 0.0 * d3), clip)
         phi = np.arctan2(cy, cx)
         t1 = np.stack([phi + s, phi + np.pi - s], -1)                       # (..., 2)
         u = cx[..., None] * np.cos(t1) + cy[..., None] * np.sin(t1)         # in-plane coordinates
         w = np.broadcast_to(cz[..., None], u.shape)
         L, beta = np.hypot(a3, d4), np.arctan2(d4, a3)
         D = (u**2 + w**2 - a2**2 - L**2) / (2 * a2 * L)
-        gamma = np.arccos(D)                                                 # NaN out of reach
+        gamma = _arc(np.arccos, D, clip)                                     # NaN out of reach
         gamma = np.stack([gamma, -gamma], -1)                               # (..., 2, 2)
         t3 = gamma - beta
         t2 = (np.arctan2(w, u)[..., None]
@@ -799,14 +930,30 @@ def puma_closed_form(arm: SpatialArm, target: ArrayLike) -> np.ndarray:
     Rx6 = dh_transform(0.0, 0.0, 0.0, arm.alpha[5])[:3, :3]
     M = np.swapaxes(R03, -1, -2) @ R[..., None, None, :, :] @ Rx6.T
     sb = np.hypot(M[..., 0, 2], M[..., 1, 2])
+    singular = sb <= ANGLE_RCOND
     for k, sign in enumerate((1.0, -1.0)):                                   # the wrist flip
         b = np.arctan2(sign * sb, M[..., 2, 2])
-        q[..., k, 3] = np.arctan2(sign * M[..., 1, 2], sign * M[..., 0, 2])
+        # θ4 from the wrist axis; at the singularity (sin θ5 = 0) only θ4 ± θ6 is defined: θ4 = 0
+        t4 = np.where(singular, 0.0, np.arctan2(sign * M[..., 1, 2], sign * M[..., 0, 2]))
+        # θ6 from what is left, Rot_y(−b) Rot_z(−θ4) M = Rot_z(θ6): it absorbs the rounding of
+        # θ4 (≈ ε / |sin θ5| near the singularity), so the pose stays exact to rounding
+        c4, s4, cb, sbk = np.cos(t4), np.sin(t4), np.cos(b), np.sin(b)
+        n00 = cb * (c4 * M[..., 0, 0] + s4 * M[..., 1, 0]) - sbk * M[..., 2, 0]
+        n10 = -s4 * M[..., 0, 0] + c4 * M[..., 1, 0]
+        q[..., k, 3] = t4
         q[..., k, 4] = -b
-        q[..., k, 5] = np.arctan2(sign * M[..., 2, 1], -sign * M[..., 2, 0])
+        q[..., k, 5] = np.arctan2(n10, n00)
     q[..., 3:] -= arm.offset[3:]
     q = np.where(np.isnan(q).any(-1, keepdims=True), np.nan, q)
-    return _wrap(q.reshape(q.shape[:-4] + (8, 6)))
+    return q.reshape(q.shape[:-4] + (8, 6))
+
+
+def _arc(fn, x: np.ndarray, clip: bool) -> np.ndarray:
+    """``fn`` (arcsin or arccos) of ``x`` clipped into [−1, 1]: always with ``clip``, else only
+    within rounding (|x| ≤ 1 + ANGLE_RCOND); NaN beyond."""
+    inside = np.abs(x) <= 1.0 + ANGLE_RCOND
+    y = fn(np.clip(x, -1.0, 1.0))
+    return y if clip else np.where(inside, y, np.nan)
 
 
 def puma_branch(arm: SpatialArm, q: ArrayLike) -> dict[str, np.ndarray]:

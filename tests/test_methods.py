@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 from ikcourse import PlanarArm, solve
 from ikcourse.methods import (damped_step, dls_step, lm_init, lm_step, pinv_step,
                               transpose_step)
-from ikcourse.seeding import closed_form_candidates, random_starts, shift_into_bounds
+from ikcourse.seeding import random_starts, shift_into_bounds
 from ikcourse.solvers import METHODS, REASONS, as_bounds
 
 LECTURE_ARM = PlanarArm([2.0, 1.0, 1.0])
@@ -222,7 +222,7 @@ def test_target_reachable_only_outside_the_limits_is_reported_as_such():
     bounds = [[-0.5, 0.5], [-2.0, 2.0]]
     arm = PlanarArm([1.0, 1.0])
     # both exact solutions of (0, 1.5) need θ1 = 0.72 or 2.42 rad: outside [-0.5, 0.5]
-    q, ok = closed_form_candidates(arm, np.array([[0.0, 1.5]]), "position")
+    q, ok, complete = arm.closed_form(np.array([[0.0, 1.5]]), "position")
     assert ok.all() and np.all(np.abs(q[0, :, 0]) > 0.5)
     res = solve(arm, [0.0, 1.5], [0.1, 0.1], method="lm", bounds=bounds, restarts=5)
     assert res.reason == "limits" and not res.success
@@ -309,7 +309,7 @@ def test_closed_form_seeds_come_before_random_ones():
     arm = ARM2
     res = solve(arm, [2.0, 0.0], [0.0, 0.0], method="lm", restarts=3)
     assert res.success and res.attempts == 2 and res.iterations <= 1
-    q, _ = closed_form_candidates(arm, np.array([[2.0, 0.0]]), "position")
+    q, _, _ = arm.closed_form(np.array([[2.0, 0.0]]), "position")
     assert np.min(np.linalg.norm(q[0] - res.q, axis=-1)) < 1e-9
     no_cf = solve(arm, [2.0, 0.0], [0.0, 0.0], method="lm", restarts=3, closed_form=False)
     assert no_cf.success and no_cf.iterations > 1

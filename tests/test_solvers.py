@@ -6,8 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ikcourse import IKResult, PlanarArm, solve
-from ikcourse.solvers import (METHODS, REASONS, Method, Reachability, newton_step,
-                              planar_reachability, register_method)
+from ikcourse.solvers import METHODS, REASONS, Method, Reachability, newton_step, register_method
 
 LECTURE_ARM = PlanarArm([2.0, 1.0, 1.0])
 LECTURE_Q0 = np.array([np.pi / 3, np.pi / 6, np.pi / 6])
@@ -139,18 +138,18 @@ def test_unreachable_pose_wrist_outside_the_sub_arm():
        st.floats(-8.0, 8.0), st.floats(-8.0, 8.0))
 def test_closest_point_is_really_closest(lengths, x, y):
     arm = PlanarArm(lengths)
-    r = planar_reachability(arm, np.array([[x, y]]), "position")
-    if r.distance[0] > 0:
+    r = arm.reachability(np.array([[x, y]]), "position")
+    if r.gap[0] > 0:
         reached = arm.fk(r.closest_q[0])
-        assert np.linalg.norm(reached - [x, y]) == pytest.approx(r.distance[0], abs=1e-9)
+        assert np.linalg.norm(reached - [x, y]) == pytest.approx(r.gap[0], abs=1e-9)
     # no sampled configuration gets closer than the reported distance
     rng = np.random.default_rng(0)
     qs = rng.uniform(-np.pi, np.pi, (4000, arm.n))
     sampled = np.linalg.norm(arm.fk(qs) - [x, y], axis=-1).min()
-    assert sampled >= r.distance[0] - 1e-9
+    assert sampled >= r.gap[0] - 1e-9
     lo, hi = arm.reach
     rad = np.hypot(x, y)
-    assert (r.distance[0] == 0) == (lo <= rad <= hi)
+    assert (r.gap[0] == 0) == (lo <= rad <= hi) == bool(r.reachable[0])
 
 
 def test_reachability_hook_can_be_disabled_and_replaced():
@@ -159,8 +158,9 @@ def test_reachability_hook_can_be_disabled_and_replaced():
     assert not res.success and res.reason in ("max_iter", "singular", "stalled")
     calls = []
 
-    def hook(a, target, task):
+    def hook(a, target, task, slack):
         calls.append((target.shape, task))
+        assert 1e-12 < slack < 1e-11             # tol + rounding relative to the arm's size
         return None
 
     solve(arm, [[1.0, 1.0], [0.5, 2.0]], [0.3, 1.0], reachability=hook)
@@ -169,8 +169,10 @@ def test_reachability_hook_can_be_disabled_and_replaced():
 
 def test_arm_with_its_own_reachability_method():
     class FussyArm(PlanarArm):
-        def reachability(self, target, task):
-            return Reachability(np.ones(len(target)), np.zeros((len(target), self.n)))
+        def reachability(self, target, task, slack):
+            k = len(target)
+            return Reachability(np.ones(k), np.zeros((k, self.n)), np.zeros(k, dtype=bool),
+                                np.zeros(k, dtype=bool))
 
     res = solve(FussyArm([1.0, 1.0]), [1.0, 1.0], [0.3, 1.0])
     assert res.reason == "unreachable" and np.array_equal(res.q, [0.0, 0.0])
@@ -313,14 +315,24 @@ def test_registry_accepts_a_new_method_without_touching_the_loop():
 
 
 def test_duck_typed_arm_protocol():
-    """solve needs only n, resolve_task, residual and jacobian (a future spatial arm)."""
+    """solve needs only what ikcourse.protocol.Arm lists: any arm that answers it is solved."""
     A = np.array([[2.0, 1.0], [0.0, 3.0]])
 
     class LinearArm:
         n = 2
+        scale = 1.0
+
+        def task_dim(self, task):
+            return 2
 
         def resolve_task(self, target, task=None):
             return "linear"
+
+        def tool(self, q, task):
+            return np.einsum("ij,...j->...i", A, q) ** 3
+
+        def displacement(self, start, end, task):
+            return np.asarray(end) - np.asarray(start)
 
         def residual(self, q, target, task=None):
             return np.einsum("ij,...j->...i", A, q) ** 3 - target
