@@ -85,6 +85,9 @@ def residual_landscape(arm: PlanarArm, target: ArrayLike, resolution: int = 200,
     target = as_float_array(target, "target", last_dim=(2, 3))
     if target.ndim != 1:
         raise ValueError(f"target must be one point of shape (2,) or (3,), got shape {target.shape}")
+    if (not isinstance(joints, (tuple, list)) or len(joints) != 2
+            or not all(isinstance(k, (int, np.integer)) and not isinstance(k, bool) for k in joints)):
+        raise ValueError(f"joints must be two different joint indices in 0..{arm.n - 1}, got {joints!r}")
     i, j = joints
     if not (0 <= i < arm.n and 0 <= j < arm.n and i != j):
         raise ValueError(f"joints must be two different joint indices in 0..{arm.n - 1}, got {joints!r}")

@@ -88,13 +88,18 @@ def _singular_values_two_rows(J: np.ndarray) -> np.ndarray:
     2 x 2 minors (Cauchy-Binet: ``det(J Jᵀ) = Σ_{i<j} minor_ij²``), so ``σ2 = σ1 σ2 / σ1`` stays
     accurate near a singularity (no cancellation).
     """
+    # scaled by the largest entry, so the squares below neither overflow (|J| ~ 1e+80) nor
+    # underflow (|J| ~ 1e-80); the singular values scale back linearly
+    c = np.max(np.abs(J), axis=(-2, -1))
+    c = np.where(c > 0, c, 1.0)
+    J = J / c[..., None, None]
     a, b = J[..., 0, :], J[..., 1, :]
     minors = a[..., :, None] * b[..., None, :] - a[..., None, :] * b[..., :, None]
     w = np.sqrt(0.5 * np.sum(minors ** 2, axis=(-2, -1)))          # σ1 σ2
     p, t, r = np.sum(a * a, axis=-1), np.sum(b * b, axis=-1), np.sum(a * b, axis=-1)
     s1 = np.sqrt(0.5 * (p + t + np.hypot(p - t, 2 * r)))
     s2 = np.where(s1 > 0, w / np.where(s1 > 0, s1, 1.0), 0.0)
-    return np.stack([s1, np.minimum(s2, s1)], axis=-1)
+    return np.stack([s1, np.minimum(s2, s1)], axis=-1) * c[..., None]
 
 
 def smallest_singular_value(J: ArrayLike) -> np.ndarray:

@@ -21,7 +21,7 @@ from typing import Callable
 import numpy as np
 import sympy as sp
 
-from ikcourse._validate import as_float_array, choice, positive_int
+from ikcourse._validate import as_float_array, choice, positive_float, positive_int
 
 TASKS = ("position", "pose")
 
@@ -172,8 +172,7 @@ def finite_difference_jacobian(f: Callable[[np.ndarray], np.ndarray], q, step: f
     True
     """
     q = as_float_array(q, "q", ndim_min=1)
-    if not (np.isfinite(step) and step > 0):
-        raise ValueError(f"step must be finite and > 0, got {step!r}")
+    step = positive_float(step, "step")
     n = q.shape[-1]
     cols = []
     for i in range(n):

@@ -25,6 +25,10 @@ SINGULAR_RCOND: float = 1e-13
 GRADIENT_RCOND: float = 1e-13
 #: "pinv" drops singular values below this times the largest.
 PINV_RCOND: float = 1e-12
+#: The velocity-level law "pinv" (:func:`ikcourse.trajectory.rate_pinv`) flags a Jacobian
+#: singular, and drops its singular values, below this times the largest: a rate law meets
+#: near-singular Jacobians on purpose, so its cut-off is wider than the IK step's.
+RATE_PINV_RCOND: float = 1e-10
 #: A step shorter than this (relative to 1 + ‖θ‖) counts as no progress ("stalled").
 STALL_STEP: float = 4 * EPS
 #: The smallest damping of a damped least-squares solve, relative to ‖J‖_F: λ² below

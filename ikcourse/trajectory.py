@@ -31,14 +31,17 @@ from typing import Any, Callable
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ikcourse._validate import as_float_array, choice, positive_float, positive_int
-from ikcourse.solvers import SINGULAR_RCOND, newton_step
+from ikcourse._validate import as_float_array, choice, positive_float, positive_int, real_float
+from ikcourse.methods import DLS_DAMPING, damped_step, damping_value, newton_step
+from ikcourse.protocol import require_arm
+from ikcourse.tolerances import RATE_PINV_RCOND, SINGULAR_RCOND
 
 SCALINGS: tuple[str, ...] = ("linear", "cubic", "quintic")
 LAWS: tuple[str, ...] = ("inverse", "pinv", "dls")
 
-#: Default damping λ of the "dls" law (same units as the Jacobian's entries, i.e. length).
-DEFAULT_DAMPING: float = 0.05
+#: Default damping λ of the "dls" law (same units as the Jacobian's entries, i.e. length): the
+#: solvers' :data:`ikcourse.methods.DLS_DAMPING`, defined once.
+DEFAULT_DAMPING: float = DLS_DAMPING
 
 
 class SingularJacobianError(ValueError):
@@ -147,8 +150,14 @@ def quintic_coefficients(q0: ArrayLike, qf: ArrayLike, duration: float, v0: Arra
                          ) -> np.ndarray:
     """Coefficients ``(a0..a5)`` of the quintic with given end values, speeds and accelerations.
 
-    The six boundary conditions are a 6 x 6 linear system (invertible for every T > 0),
-    solved once for all broadcast problems.
+    The six boundary conditions, solved in closed form (with ``d = qf − q0``)::
+
+        a0 = q0,  a1 = v0,  a2 = acc0 / 2,
+        a3 = (20 d − (8 vf + 12 v0) T − (3 acc0 − accf) T²) / (2 T³),
+        a4 = (−30 d + (14 vf + 16 v0) T + (3 acc0 − 2 accf) T²) / (2 T⁴),
+        a5 = (12 d − 6 (vf + v0) T + (accf − acc0) T²) / (2 T⁵).
+
+    Raises ``ValueError`` naming ``duration`` when it is so short that a coefficient overflows.
 
     Returns
     -------
@@ -162,14 +171,16 @@ def quintic_coefficients(q0: ArrayLike, qf: ArrayLike, duration: float, v0: Arra
     vals = [as_float_array(v, name) for v, name in
             [(q0, "q0"), (v0, "v0"), (acc0, "acc0"), (qf, "qf"), (vf, "vf"), (accf, "accf")]]
     T = positive_float(duration, "duration")
-    p = np.arange(6)
-    rows = np.zeros((6, 6))
-    rows[0, 0], rows[1, 1], rows[2, 2] = 1.0, 1.0, 2.0
-    rows[3] = T ** p
-    rows[4, 1:] = p[1:] * T ** (p[1:] - 1)
-    rows[5, 2:] = p[2:] * (p[2:] - 1) * T ** (p[2:] - 2)
-    rhs = np.stack(np.broadcast_arrays(*vals), axis=-1)
-    return np.linalg.solve(rows, rhs[..., None])[..., 0] if rhs.ndim > 1 else np.linalg.solve(rows, rhs)
+    q0, v0, a0, qf, vf, af = np.broadcast_arrays(*vals)
+    d = qf - q0
+    with np.errstate(all="ignore"):
+        a3 = (20 * d - (8 * vf + 12 * v0) * T - (3 * a0 - af) * T ** 2) / (2 * T ** 3)
+        a4 = (-30 * d + (14 * vf + 16 * v0) * T + (3 * a0 - 2 * af) * T ** 2) / (2 * T ** 4)
+        a5 = (12 * d - 6 * (vf + v0) * T + (af - a0) * T ** 2) / (2 * T ** 5)
+    out = np.stack([q0, v0, 0.5 * a0, a3, a4, a5], axis=-1)
+    if not np.all(np.isfinite(out)):
+        raise ValueError(f"duration {duration!r} is too short: the quintic's coefficients overflow")
+    return out
 
 
 def polynomial_eval(coefficients: ArrayLike, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -252,7 +263,7 @@ def circle_path(center: ArrayLike, radius: float, s: ArrayLike, start_angle: flo
     c = as_float_array(center, "center", last_dim=2)
     r = positive_float(radius, "radius")
     s = as_float_array(s, "s")
-    a = float(as_float_array(start_angle, "start_angle")) + 2 * np.pi * s
+    a = real_float(start_angle, "start_angle") + 2 * np.pi * s
     return c + r * np.stack([np.cos(a), np.sin(a)], axis=-1)
 
 
@@ -303,7 +314,7 @@ def square_vertices(center: ArrayLike, side: float, angle: float = 0.0) -> np.nd
     """
     c = as_float_array(center, "center", last_dim=2)
     h = positive_float(side, "side") / 2
-    a = float(as_float_array(angle, "angle"))
+    a = real_float(angle, "angle")
     corners = h * np.array([[1.0, -1.0], [1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0]])
     rot = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
     return c + corners @ rot.T
@@ -365,8 +376,14 @@ def sample_times(duration: float, steps: int) -> np.ndarray:
 # ---------------------------------------------------------------------------- rate laws
 def _check_jx(J: ArrayLike, xdot: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     J = as_float_array(J, "J", ndim_min=2)
+    if 0 in J.shape[-2:]:
+        raise ValueError(f"J must have at least one row and one column, got shape {J.shape}")
     xdot = as_float_array(xdot, "xdot", last_dim=J.shape[-2])
-    shape = np.broadcast_shapes(J.shape[:-2], xdot.shape[:-1])
+    try:
+        shape = np.broadcast_shapes(J.shape[:-2], xdot.shape[:-1])
+    except ValueError as exc:
+        raise ValueError(f"J {J.shape} and xdot {xdot.shape} have leading shapes that do not "
+                         "broadcast") from exc
     return np.broadcast_to(J, shape + J.shape[-2:]), np.broadcast_to(xdot, shape + xdot.shape[-1:])
 
 
@@ -403,7 +420,7 @@ def rate_inverse(J: ArrayLike, xdot: ArrayLike, *, rcond: float = SINGULAR_RCOND
     return h.reshape(lead + (n,)), singular.reshape(lead)
 
 
-def rate_pinv(J: ArrayLike, xdot: ArrayLike, *, rcond: float = 1e-10) -> tuple[np.ndarray, np.ndarray]:
+def rate_pinv(J: ArrayLike, xdot: ArrayLike, *, rcond: float = RATE_PINV_RCOND) -> tuple[np.ndarray, np.ndarray]:
     """θ̇ = J† ẋ, the minimum-norm least-squares joint speeds (Moore-Penrose pseudoinverse).
 
     Singular values below ``rcond · σ_max`` are treated as zero (``np.linalg.pinv``); a
@@ -459,12 +476,10 @@ def rate_dls(J: ArrayLike, xdot: ArrayLike, *, damping: float = DEFAULT_DAMPING
     ([0.0, 0.0], False)
     """
     J, xdot = _check_jx(J, xdot)
-    lam = positive_float(damping, "damping")
-    m = J.shape[-2]
-    JJt = J @ np.swapaxes(J, -1, -2) + lam ** 2 * np.eye(m)
-    y = np.linalg.solve(JJt, xdot[..., None])
-    qdot = (np.swapaxes(J, -1, -2) @ y)[..., 0]
-    return qdot, np.zeros(J.shape[:-2], dtype=bool)
+    lam = damping_value(damping)
+    lead, (m, n) = J.shape[:-2], J.shape[-2:]
+    qdot = damped_step(J.reshape(-1, m, n), xdot.reshape(-1, m), lam)   # the solvers' DLS step
+    return qdot.reshape(lead + (n,)), np.zeros(lead, dtype=bool)
 
 
 #: The velocity-level laws by name; each is ``law(J, xdot, **options) -> (qdot, singular)``.
@@ -533,9 +548,9 @@ class TrackingResult:
     q : numpy.ndarray, shape (K+1, n)
         Joint angles θ(t_k).
     tip : numpy.ndarray, shape (K+1, m)
-        FK(θ(t_k)) — the path the tip really took.
-    desired : numpy.ndarray, shape (K+1, m)
-        The waypoints x_d(t_k).
+        FK(θ(t_k)) in the task's coordinates (``arm.tool``) — the path the tip really took.
+    desired : numpy.ndarray, shape (K+1, m) or (K+1, 4, 4)
+        The waypoints x_d(t_k), as given.
     error : numpy.ndarray, shape (K+1,)
         Tracking error ‖tip − desired‖.
     qdot : numpy.ndarray, shape (K, n)
@@ -615,15 +630,17 @@ def follow(arm: Any, waypoints: ArrayLike, q0: ArrayLike, t: ArrayLike, law: str
       the tip really is (one Newton step per waypoint; errors do not pile up, they are O(Δs²)),
     * ``gain=0``  Δx_k = x_d(t_{k+1}) − x_d(t_k): integrate θ̇ = J⁻¹ ẋ_d open-loop
       (explicit Euler; errors pile up, O(Δs) at the end),
-    * ``gain=K > 0``  Δx_k = x_d(t_{k+1}) − x_d(t_k) + K Δt_k (x_d(t_k) − FK(θ_k)): the resolved-rate
+    * ``gain=K > 0``  Δx_k = x_d(t_{k+1}) ⊖ x_d(t_k) + K Δt_k (x_d(t_k) ⊖ FK(θ_k)): the resolved-rate
       *controller* θ̇ = law(J, ẋ_d + K e), which pulls a lagging tip back at rate K (1/s)
       without demanding the whole error back in one step.
 
     Parameters
     ----------
-    arm : PlanarArm or any object with ``fk``/``pose``, ``jacobian(q, task)`` and ``resolve_task``
-    waypoints : array_like, shape (N+1, m)
-        Desired tip positions (m = 2) or poses (m = 3) at the times ``t``.
+    arm : Arm
+        Any arm answering :class:`ikcourse.protocol.Arm` (``PlanarArm``, ``SpatialArm``).
+    waypoints : array_like, shape (N+1, m) or (N+1, 4, 4)
+        Desired tool positions or poses at the times ``t``, as the arm's targets: (x, y) or
+        (x, y, φ) for a PlanarArm; a point, a pose vector or a 4 x 4 pose for a SpatialArm.
     q0 : array_like, shape (n,)
         Start configuration (usually from IK of ``waypoints[0]``).
     t : array_like, shape (N+1,)
@@ -635,6 +652,9 @@ def follow(arm: Any, waypoints: ArrayLike, q0: ArrayLike, t: ArrayLike, law: str
         Feedback gain K (1/s), see above.
     task : str, optional
         Inferred from ``waypoints`` (2 columns → position, 3 → pose).
+
+    Differences of waypoints (``⊖``) are the arm's :meth:`displacement` (angles wrapped; for
+    spatial poses the rotation vector of ``R_{k+1} R_kᵀ``), errors its :meth:`residual`.
 
     Returns
     -------
@@ -653,13 +673,17 @@ def follow(arm: Any, waypoints: ArrayLike, q0: ArrayLike, t: ArrayLike, law: str
     >>> res.reason, res.q.shape, bool(res.max_error < 1e-4)
     ('completed', (201, 2), True)
     """
+    arm = require_arm(arm)
     choice(law, "law", LAWS)
     opts = _law_options(law, damping)
     K_gain = None if gain is None else positive_float(gain, "gain", allow_zero=True)
     xs = as_float_array(waypoints, "waypoints", ndim_min=2)
-    if xs.ndim != 2 or xs.shape[0] < 2:
-        raise ValueError(f"waypoints must have shape (N+1, m) with N >= 1, got {xs.shape}")
+    if xs.shape[0] < 2:
+        raise ValueError(f"waypoints must have shape (N+1, ...) with N >= 1, got {xs.shape}")
     task = arm.resolve_task(xs[0], task)
+    m = int(arm.task_dim(task))
+    if xs.ndim != 2 and not (xs.ndim == 3 and xs.shape[1:] == (4, 4)):
+        raise ValueError(f"waypoints must have shape (N+1, m) (or (N+1, 4, 4) poses), got {xs.shape}")
     q = as_float_array(q0, "q0", last_dim=arm.n)
     if q.ndim != 1:
         raise ValueError(f"q0 must have shape ({arm.n},), got {q.shape}")
@@ -669,9 +693,9 @@ def follow(arm: Any, waypoints: ArrayLike, q0: ArrayLike, t: ArrayLike, law: str
     dt = np.diff(t)
     if np.any(dt <= 0):
         raise ValueError("t must be strictly increasing")
-    if law == "inverse" and arm.n != xs.shape[1]:
+    if law == "inverse" and arm.n != m:
         raise ValueError(f"law 'inverse' needs a square Jacobian: the arm has {arm.n} joints for "
-                         f"{xs.shape[1]} task coordinates; use law='pinv' or 'dls'")
+                         f"{m} task coordinates; use law='pinv' or 'dls'")
 
     qs, rates = [q], []
     reason = "completed"
@@ -679,7 +703,8 @@ def follow(arm: Any, waypoints: ArrayLike, q0: ArrayLike, t: ArrayLike, law: str
         if K_gain is None:
             dx = -arm.residual(q, xs[k + 1], task)               # x_d(k+1) − FK(θ_k), angle wrapped
         else:
-            dx = xs[k + 1] - xs[k] - K_gain * dt[k] * arm.residual(q, xs[k], task)
+            dx = (arm.displacement(xs[k], xs[k + 1], task)
+                  - K_gain * dt[k] * arm.residual(q, xs[k], task))
         step, singular = RATE_LAWS[law](arm.jacobian(q, task), dx, **opts)
         if bool(singular) or not np.all(np.isfinite(step)):
             reason = "singular"
@@ -689,7 +714,7 @@ def follow(arm: Any, waypoints: ArrayLike, q0: ArrayLike, t: ArrayLike, law: str
         rates.append(step / dt[k])
     Q = np.array(qs)
     K = len(qs)
-    tip = arm.pose(Q) if task == "pose" else arm.fk(Q)
+    tip = arm.tool(Q, task)
     desired = xs[:K]
     err = np.linalg.norm(arm.residual(Q, desired, task), axis=-1)
     return TrackingResult(t=t[:K], q=Q, tip=tip, desired=desired, error=err,
