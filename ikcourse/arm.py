@@ -20,7 +20,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ikcourse._validate import as_float_array, choice
+from ikcourse._validate import as_float_array, broadcast_shapes, choice
 from ikcourse.workspace import Reachability, annulus, chain_reachability, rounding_slack
 
 Task = Literal["position", "pose"]
@@ -434,9 +434,11 @@ class PlanarArm:
         """
         target = as_float_array(target, "target")
         task = task_for_target(target, task)
+        tool = self.tool(q, task)
+        broadcast_shapes(q=np.empty(tool.shape[:-1]), target=np.empty(target.shape[:-1]))
         if task == "position":
-            return self.fk(q) - target
-        f = self.pose(q) - target
+            return tool - target
+        f = tool - target
         return np.concatenate([f[..., :2], wrap_angle(f[..., 2:])], axis=-1)
 
 

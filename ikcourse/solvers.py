@@ -693,8 +693,8 @@ def _pack(p: _Problem, run: _Run) -> IKResult:
     return IKResult(q=p.q.reshape(B + (n,)), success=success.reshape(B),
                     iterations=run.iterations.reshape(B), residual=run.err.reshape(B),
                     reason=run.reason.reshape(B),
-                    history=None if hq is None else hq.reshape((-1,) + B + (n,)),
-                    errors=None if he is None else he.reshape((-1,) + B),
+                    history=None if hq is None else hq.reshape((hq.shape[0],) + B + (n,)),
+                    errors=None if he is None else he.reshape((he.shape[0],) + B),
                     reached=reached.reshape(B + reached.shape[1:]),
                     attempts=run.attempts.reshape(B), method=method, tol=p.tol,
                     total_iterations=run.total.reshape(B))

@@ -21,3 +21,11 @@ def arm_and_q(draw, n_min: int = 1, n_max: int = 7, batch: int = 0):
     arm = draw(arms(n_min, n_max))
     shape = (batch, arm.n) if batch else (arm.n,)
     return arm, draw(arrays(float, shape, elements=angles))
+
+
+@st.composite
+def scaled_arms(draw, n_min: int = 1, n_max: int = 7):
+    """Planar arms of n_min..n_max links at a random scale 1e-3..1e3 (link ratios up to 50)."""
+    n = draw(st.integers(n_min, n_max))
+    scale = 10.0 ** draw(st.floats(-3.0, 3.0))
+    return PlanarArm([scale * x for x in draw(st.lists(lengths, min_size=n, max_size=n))])
