@@ -8,7 +8,7 @@ behaves exactly like the same arm in metres.
 
 Examples
 --------
->>> SINGULAR_RCOND < PINV_RCOND, DAMPING_FLOOR ** 2 > np.finfo(float).eps
+>>> SINGULAR_RCOND < PINV_RCOND, DAMPING_FLOOR ** 2 > EPS
 (True, True)
 """
 
