@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ikcourse._validate import as_float_array, positive_float, positive_int
+from ikcourse.protocol import require_arm
 
 
 def null_direction(J: ArrayLike) -> np.ndarray:
@@ -64,24 +65,31 @@ def null_direction(J: ArrayLike) -> np.ndarray:
     return unit + 0.0   # + 0.0 turns -0.0 into 0.0
 
 
+#: Pseudoinverse corrections θ ← θ − J⁺F after every step of :func:`self_motion`.
+SELF_MOTION_CORRECTIONS: int = 2
+
+
 def self_motion(arm: Any, q: ArrayLike, length: float = np.pi, steps: int = 180,
-                task: str = "position") -> np.ndarray:
+                task: str = "position", *, corrections: int = SELF_MOTION_CORRECTIONS) -> np.ndarray:
     """Configurations along the self-motion through ``q``: the tip stays where ``q`` puts it.
 
     From ``q`` the path follows :func:`null_direction` both ways (midpoint steps of arc
-    length ``length / steps`` in joint space), each step followed by two pseudoinverse
-    corrections ``θ ← θ − J⁺F`` that pull the tip back onto the target.
+    length ``length / steps`` in joint space), each step followed by ``corrections``
+    pseudoinverse corrections ``θ ← θ − J⁺F`` that pull the tip back onto the target.
 
     Parameters
     ----------
-    arm : PlanarArm (or any arm with ``jacobian``, ``residual``)
-        ``n = m + 1`` joints for the task (3 joints for a planar position task).
+    arm : Arm
+        Any arm answering :class:`ikcourse.protocol.Arm`, with ``n = m + 1`` joints for the
+        task (3 joints for a planar position task).
     q : array_like, shape (n,)
     length : float
         Joint-space arc length to follow in each direction.
     steps : int
         Steps in each direction.
     task : str
+    corrections : int
+        Pseudoinverse corrections after each step (default :data:`SELF_MOTION_CORRECTIONS`).
 
     Returns
     -------
@@ -99,14 +107,16 @@ def self_motion(arm: Any, q: ArrayLike, length: float = np.pi, steps: int = 180,
     >>> bool(np.abs(arm.fk(path) - tip).max() < 1e-9)
     True
     """
+    arm = require_arm(arm)
     q = as_float_array(q, "q", last_dim=int(arm.n))
     length = positive_float(length, "length")
     steps = positive_int(steps, "steps")
-    target = arm.fk(q) if task == "position" else arm.pose(q)
+    corrections = positive_int(corrections, "corrections", minimum=0)
+    target = arm.tool(q, arm.resolve_task(np.zeros(arm.task_dim(task)), task))
     ds = length / steps
 
     def correct(x: np.ndarray) -> np.ndarray:
-        for _ in range(2):
+        for _ in range(corrections):
             x = x - np.linalg.pinv(arm.jacobian(x, task)) @ arm.residual(x, target, task)
         return x
 
