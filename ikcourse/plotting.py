@@ -15,18 +15,8 @@ from matplotlib.patches import Circle, Wedge
 from numpy.typing import ArrayLike
 
 from ikcourse.arm import PlanarArm
+from ikcourse.colors import COLORS
 from ikcourse.landscape import Landscape
-
-#: Colours used across the course (colour-blind safe, Okabe-Ito).
-COLORS = {
-    "arm": "#0072B2",
-    "arm_alt": "#D55E00",
-    "joint": "#222222",
-    "tip": "#E69F00",
-    "target": "#CC79A7",
-    "workspace": "#56B4E9",
-    "ok": "#009E73",
-}
 
 
 class ArmArtist:

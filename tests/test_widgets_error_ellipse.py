@@ -6,7 +6,8 @@ from matplotlib.figure import Figure
 
 from ikcourse import PlanarArm
 from ikcourse.joint_errors import ellipse_points, mahalanobis_sq, tip_covariance
-from ikcourse.widgets.error_ellipse import ErrorCloud, ErrorEllipseExplorer
+from ikcourse.artists import ErrorCloud
+from ikcourse.widgets.error_ellipse import ErrorEllipseExplorer
 
 ARM = PlanarArm([2.0, 1.0, 1.0])
 

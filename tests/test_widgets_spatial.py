@@ -6,7 +6,8 @@ import pytest
 from matplotlib.figure import Figure
 
 from ikcourse.spatial import SpatialArm, puma560
-from ikcourse.widgets.spatial import SpatialArmArtist, SpatialExplorer, setup_axes3d
+from ikcourse.artists3d import SpatialArmArtist, setup_axes3d
+from ikcourse.widgets.spatial import SpatialExplorer
 
 ARM = puma560()
 

@@ -5,7 +5,8 @@ import pytest
 from matplotlib.figure import Figure
 
 from ikcourse import PlanarArm
-from ikcourse.widgets.velocity import VelocityArrows, VelocityExplorer
+from ikcourse.artists import VelocityArrows
+from ikcourse.widgets.velocity import VelocityExplorer
 
 
 def _arrow_vectors(quiver):

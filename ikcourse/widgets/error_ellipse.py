@@ -1,6 +1,6 @@
 """The error-ellipse explorer of notebook 04: encoder noise σ on every joint, the tip cloud and J Σ Jᵀ.
 
-:class:`ErrorCloud` draws, on one or more axes, a seeded Monte-Carlo cloud of tips
+:class:`~ikcourse.artists.ErrorCloud` draws, on one or more axes, a seeded Monte-Carlo cloud of tips
 ``FK(θ + δθ)`` with ``δθ ~ N(0, σ² I)`` and the k-σ ellipse of the linear prediction's
 covariance ``J Σ Jᵀ``; it is updated in place and also serves static figures.
 :class:`ErrorEllipseExplorer` adds joint-angle and σ sliders and a zoomed view of the tip.
@@ -10,120 +10,17 @@ instead of re-rolling it.
 
 from __future__ import annotations
 
-from typing import Sequence
-
 import ipywidgets as widgets
 import numpy as np
 from matplotlib.axes import Axes
 from numpy.typing import ArrayLike
 
-from ikcourse._validate import as_float_array, positive_float, positive_int
+from ikcourse._validate import as_float_array, positive_float
+from ikcourse.artists import ErrorCloud
 from ikcourse.arm import PlanarArm
-from ikcourse.joint_errors import (coverage, ellipse_axes, ellipse_points, mahalanobis_sq, monte_carlo,
-                                   tip_covariance)
+from ikcourse.joint_errors import coverage
 from ikcourse.plotting import ArmArtist, draw_workspace, setup_workspace_axes
 from ikcourse.widgets.base import Explorer, angle_slider, make_figure
-
-#: Aspect ratio (minor / major) below which an ellipse is reported as degenerate (a segment).
-DEGENERATE_ASPECT = 1e-3
-CLOUD_COLOR = "#0072B2"
-ELLIPSE_COLOR = "#D55E00"
-
-
-class ErrorCloud:
-    """Monte-Carlo tips and the linear k-σ error ellipse at one configuration, updated in place.
-
-    Parameters
-    ----------
-    axes : Axes or sequence of Axes
-        Every axes gets the same cloud, ellipse and nominal-tip marker.
-    arm : PlanarArm
-    q : array_like, shape (n,)
-        Nominal joint angles (radians).
-    sigma : float
-        Standard deviation of every joint's error (radians).
-    k : float
-        The ellipse is drawn at k standard deviations (k = 2 holds 86.5 % of a Gaussian).
-    size : int
-        Number of Monte-Carlo samples.
-    seed : int
-        Seed of ``np.random.default_rng``, reused at every update.
-
-    Attributes
-    ----------
-    tips : numpy.ndarray, shape (size, 2)
-        The current cloud.
-    samples : ikcourse.joint_errors.Samples
-        The Monte-Carlo draws behind it (joint errors, exact and linear tips).
-    cov : numpy.ndarray, shape (2, 2)
-        ``J Σ Jᵀ`` at the current configuration.
-    ellipse : ikcourse.joint_errors.Ellipse
-    inside : float or None
-        Fraction of the cloud inside the ellipse (None when the ellipse is degenerate).
-
-    Examples
-    --------
-    >>> from matplotlib.figure import Figure
-    >>> ax = Figure().add_subplot()
-    >>> cloud = ErrorCloud(ax, PlanarArm([2.0, 1.0, 1.0]), [0.3, 0.6, 0.9], np.radians(1.0))
-    >>> cloud.tips.shape, cloud.degenerate
-    ((500, 2), False)
-    >>> abs(cloud.inside - 0.8647) < 0.05
-    True
-    """
-
-    def __init__(self, axes: Axes | Sequence[Axes], arm: PlanarArm, q: ArrayLike, sigma: float, *,
-                 k: float = 2.0, size: int = 500, seed: int = 0, markersize: float = 2.0) -> None:
-        if not isinstance(arm, PlanarArm):
-            raise ValueError(f"arm must be a PlanarArm, got {arm!r}")
-        self.arm = arm
-        self.k = positive_float(k, "k")
-        self.size = positive_int(size, "size")
-        self.seed = positive_int(seed, "seed", minimum=0)
-        self.axes = [axes] if isinstance(axes, Axes) else list(axes)
-        self.cloud_artists, self.ellipse_artists, self.tip_artists = [], [], []
-        for ax in self.axes:
-            (c,) = ax.plot([], [], ".", color=CLOUD_COLOR, ms=markersize, alpha=0.45, zorder=5,
-                           label="Monte Carlo, FK(θ + δθ)")
-            (e,) = ax.plot([], [], "-", color=ELLIPSE_COLOR, lw=2, zorder=6,
-                           label=f"{self.k:g}σ ellipse of J Σ Jᵀ")
-            (t,) = ax.plot([], [], "+", color="k", ms=10, mew=1.5, zorder=7, label="nominal tip")
-            self.cloud_artists.append(c)
-            self.ellipse_artists.append(e)
-            self.tip_artists.append(t)
-        self.update(q, sigma)
-
-    @property
-    def degenerate(self) -> bool:
-        """True when the ellipse is (numerically) a segment: the arm is at a singularity."""
-        return bool(self.ellipse.aspect < DEGENERATE_ASPECT)
-
-    def update(self, q: ArrayLike, sigma: float) -> None:
-        """Recompute the cloud and the ellipse for ``q`` (radians) and ``sigma`` (radians)."""
-        q = as_float_array(q, "q", last_dim=self.arm.n)
-        sigma = positive_float(sigma, "sigma")
-        self.q, self.sigma = q, sigma
-        self.center = self.arm.fk(q)
-        self.samples = monte_carlo(self.arm, q, sigma, np.random.default_rng(self.seed), self.size)
-        self.tips = self.samples.tip
-        self.cov = tip_covariance(self.arm, q, sigma)
-        self.ellipse = ellipse_axes(self.cov, self.k)
-        outline = ellipse_points(self.center, self.cov, self.k, num=120)
-        if self.degenerate:
-            self.inside = None
-        else:
-            self.inside = float(np.mean(mahalanobis_sq(self.tips, self.center, self.cov) <= self.k ** 2))
-        for c, e, t in zip(self.cloud_artists, self.ellipse_artists, self.tip_artists):
-            c.set_data(self.tips[:, 0], self.tips[:, 1])
-            e.set_data(outline[:, 0], outline[:, 1])
-            t.set_data([self.center[0]], [self.center[1]])
-
-    def zoom_limits(self, margin: float = 1.25) -> tuple[tuple[float, float], tuple[float, float]]:
-        """Square ``(xlim, ylim)`` around the nominal tip that hold the cloud and the ellipse."""
-        spread = max(float(np.abs(self.tips - self.center).max()), float(self.ellipse.semi_axes[0]), 1e-9)
-        h = margin * spread
-        (x, y) = self.center
-        return (x - h, x + h), (y - h, y + h)
 
 
 class ErrorEllipseExplorer(Explorer):

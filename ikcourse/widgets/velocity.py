@@ -3,90 +3,22 @@
 Column i of the Jacobian is the tip velocity when joint i alone turns at 1 rad/s; with
 rates θ̇ the tip velocity is the sum of the columns weighted by the rates. The drawing
 shows exactly that: one arrow per joint (``J[:, i] θ̇_i``), placed head to tail from the
-tip, and their sum, the tip velocity, as a thicker arrow. :class:`VelocityArrows` is the
-drawing (also used for static figures); :class:`VelocityExplorer` adds the sliders.
+tip, and their sum, the tip velocity, as a thicker arrow. :class:`~ikcourse.artists.VelocityArrows` is
+the drawing (also used for static figures); :class:`VelocityExplorer` adds the sliders.
 """
 
 from __future__ import annotations
 
 import ipywidgets as widgets
 import numpy as np
-from matplotlib.axes import Axes
 from numpy.typing import ArrayLike
 
 from ikcourse._validate import as_float_array, positive_float
+from ikcourse.artists import VelocityArrows
+from ikcourse.colors import JOINT_COLORS
 from ikcourse.arm import PlanarArm
 from ikcourse.plotting import ArmArtist, draw_workspace, setup_workspace_axes
 from ikcourse.widgets.base import Explorer, angle_slider, make_figure
-
-#: One colour per joint's column (Okabe-Ito, distinct from the arm's blue and the tip's orange).
-JOINT_COLORS = ("#009E73", "#CC79A7", "#D55E00", "#56B4E9", "#F0E442", "#999999", "#000000")
-VELOCITY_COLOR = "#222222"
-
-
-class VelocityArrows:
-    """The tip velocity ``J θ̇`` and its per-joint parts ``J[:, i] θ̇_i`` as arrows, updated in place.
-
-    Parameters
-    ----------
-    ax : matplotlib.axes.Axes
-    arm : PlanarArm
-    q, qdot : array_like, shape (n,)
-        Joint angles (radians) and joint rates (rad/s).
-    time_scale : float
-        Arrows show ``time_scale`` seconds of motion (an arrow of a velocity v is
-        ``v · time_scale`` long in the units of the axes).
-    total : bool
-        Draw the sum (the tip velocity) as well.
-    head_to_tail : bool
-        Chain the per-joint arrows (their sum is then the tip velocity); with False every
-        arrow starts at the tip (the column picture).
-
-    Attributes
-    ----------
-    columns, velocity : matplotlib.quiver.Quiver
-        The per-joint arrows (head to tail from the tip) and the tip-velocity arrow.
-
-    Examples
-    --------
-    >>> from matplotlib.figure import Figure
-    >>> ax = Figure().add_subplot()
-    >>> arrows = VelocityArrows(ax, PlanarArm([1.0, 1.0]), [0.0, 0.0], [1.0, 0.0], time_scale=1.0)
-    >>> arrows.velocity.get_offsets().tolist(), float(arrows.velocity.U[0]), float(arrows.velocity.V[0])
-    ([[2.0, 0.0]], 0.0, 2.0)
-    """
-
-    def __init__(self, ax: Axes, arm: PlanarArm, q: ArrayLike, qdot: ArrayLike, *,
-                 time_scale: float = 0.5, total: bool = True, head_to_tail: bool = True,
-                 width: float = 0.012) -> None:
-        if not isinstance(arm, PlanarArm):
-            raise ValueError(f"arm must be a PlanarArm, got {arm!r}")
-        self.ax, self.arm = ax, arm
-        self.time_scale = positive_float(time_scale, "time_scale")
-        self.head_to_tail = bool(head_to_tail)
-        colors = [JOINT_COLORS[i % len(JOINT_COLORS)] for i in range(arm.n)]
-        zeros = np.zeros(arm.n)
-        common = dict(angles="xy", scale_units="xy", scale=1.0, zorder=6)
-        self.columns = ax.quiver(zeros, zeros, zeros, zeros, color=colors, width=width * 0.8, **common)
-        self.velocity = ax.quiver([0.0], [0.0], [0.0], [0.0], color=VELOCITY_COLOR, width=width, **common)
-        self.velocity.set_visible(total)
-        self.update(q, qdot)
-
-    def update(self, q: ArrayLike, qdot: ArrayLike) -> None:
-        """Move the arrows to configuration ``q`` with rates ``qdot`` (no new artists)."""
-        q = as_float_array(q, "q", last_dim=self.arm.n)
-        qdot = as_float_array(qdot, "qdot", last_dim=self.arm.n)
-        tip = self.arm.fk(q)
-        parts = self.arm.jacobian(q) * qdot * self.time_scale          # (2, n): column i times θ̇_i
-        if self.head_to_tail:
-            starts = tip + np.concatenate([np.zeros((2, 1)), np.cumsum(parts, axis=1)[:, :-1]], axis=1).T
-        else:
-            starts = np.broadcast_to(tip, (self.arm.n, 2))
-        self.columns.set_offsets(starts)
-        self.columns.set_UVC(parts[0], parts[1])
-        total = parts.sum(axis=1)
-        self.velocity.set_offsets(tip[None, :])
-        self.velocity.set_UVC([total[0]], [total[1]])
 
 
 class VelocityExplorer(Explorer):
