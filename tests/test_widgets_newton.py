@@ -178,7 +178,7 @@ def test_bad_arguments():
 
 
 def test_timing_panel_measures_only_when_pressed():
-    from ikcourse.widgets.newton import timing_panel
+    from ikcourse.widgets.timing import timing_panel
     calls = []
     panel = timing_panel({"fast": lambda: calls.append("f"),
                           "slow": lambda: (calls.append("s"), sum(range(20000)))},

@@ -11,6 +11,7 @@ from ikcourse.arm import PlanarArm
 from ikcourse.plotting import COLORS, ArmArtist, draw_workspace, setup_workspace_axes
 from ikcourse.solvers import solve
 from ikcourse.widgets.base import Explorer, make_figure
+from ikcourse.widgets.timing import timing_panel
 
 
 class DampingExplorer(Explorer):
@@ -179,9 +180,8 @@ def solve_timing_panel(arm, targets: ArrayLike, q0: ArrayLike, methods, **solve_
                        ) -> widgets.VBox:
     """A button that times ``solve`` per method on a batch of targets, on demand.
 
-    Nothing is measured until the button is pressed, so no timing ever lands in a stored
-    notebook output (timings vary from machine to machine and run to run); the table shows
-    µs per target of one batched ``solve`` call for each method.
+    :func:`ikcourse.widgets.timing.timing_panel` applied to one batched ``solve`` call per
+    method: the table shows the median µs per target and the ratio to the first method.
 
     Parameters
     ----------
@@ -207,25 +207,9 @@ def solve_timing_panel(arm, targets: ArrayLike, q0: ArrayLike, methods, **solve_
     >>> button.click(); "µs" in table.value and "lm" in table.value
     True
     """
-    from time import perf_counter
-
     targets = np.asarray(targets, dtype=float)
     count = int(np.prod(targets.shape[:-1]))
-    names = [str(m) for m in methods]
-    button = widgets.Button(description="measure timings", icon="clock-o",
-                            layout=widgets.Layout(width="180px"))
-    table = widgets.HTML("<i>Press the button: timings depend on the machine and vary from run "
-                         "to run, so they are not stored in the notebook.</i>")
-
-    def measure(_=None) -> None:
-        rows = []
-        for name in names:
-            t0 = perf_counter()
-            solve(arm, targets, q0, method=name, **solve_kwargs)
-            us = (perf_counter() - t0) / count * 1e6
-            rows.append(f"<tr><td>{name}</td><td style='text-align:right'>{us:.1f} µs</td></tr>")
-        table.value = ("<table style='font-family:monospace'><tr><th>method</th>"
-                       f"<th>per target ({count} batched)</th></tr>" + "".join(rows) + "</table>")
-
-    button.on_click(measure)
-    return widgets.VBox([button, table])
+    tasks = {str(name): (lambda name=name: solve(arm, targets, q0, method=name, **solve_kwargs))
+             for name in methods}
+    return timing_panel(tasks, repeats=3, per={label: count for label in tasks},
+                        heading=f"per target ({count} batched), median of 3")
