@@ -4,6 +4,9 @@ Importing the package does nothing but define names: no plotting settings are ch
 nothing is printed, nothing is downloaded. Submodules, one concept each:
 
 * :mod:`ikcourse.arm` – :class:`PlanarArm`: forward kinematics, joint positions, Jacobians.
+* :mod:`ikcourse.protocol`, :mod:`ikcourse.workspace`, :mod:`ikcourse.tolerances` – what every
+  arm answers (:class:`~ikcourse.protocol.Arm`), the reachable annulus and
+  :class:`~ikcourse.workspace.Reachability`, the solvers' thresholds named once.
 * :mod:`ikcourse.symbolic`, :mod:`ikcourse.transforms` – the same formulas derived with sympy
   (sums of links, products of homogeneous transforms), lambdified; finite differences.
 * :mod:`ikcourse.geometric` – closed-form IK (2-link, 3-link with a tool angle), reachability.
@@ -15,8 +18,10 @@ nothing is printed, nothing is downloaded. Submodules, one concept each:
   DLS, LM, joint limits, seeded restarts; null-space motion.
 * :mod:`ikcourse.trajectory`, :mod:`ikcourse.linearization` – time scalings, paths,
   resolved-rate following; linearization of ODEs at an equilibrium.
-* :mod:`ikcourse.spatial` – a 6-DOF arm from a DH table (the PUMA 560), its Jacobian and IK branches.
-* :mod:`ikcourse.landscape`, :mod:`ikcourse.plotting` – ‖F(θ)‖ over a grid; drawing arms.
+* :mod:`ikcourse.spatial` – a 6-DOF arm from a DH table (the PUMA 560), its Jacobian and IK
+  branches: :mod:`ikcourse.rotations`, :mod:`ikcourse.dh`, :mod:`ikcourse.puma` in one namespace.
+* :mod:`ikcourse.landscape`, :mod:`ikcourse.plotting`, :mod:`ikcourse.artists`,
+  :mod:`ikcourse.artists3d`, :mod:`ikcourse.colors` – ‖F(θ)‖ over a grid; drawing arms.
 * :mod:`ikcourse.widgets` – interactive explorers (ipywidgets + ipympl), one module each.
 * :mod:`ikcourse.exercises` – self-checking exercises, one module per notebook.
 """
