@@ -31,6 +31,7 @@ from numpy.typing import ArrayLike
 
 from ikcourse._validate import as_float_array, choice, positive_float
 from ikcourse.rotations import as_matrix, as_pose, pose_error, pose_matrix, pose_vector, target_form
+from ikcourse.tolerances import STRUCTURE_RCOND
 
 __all__ = ["PUMA560_DH", "SpatialArm", "dh_transform", "distinct_solutions", "puma560", "wrap_joints"]
 
@@ -399,10 +400,11 @@ class SpatialArm:
         return pose_error(as_matrix(end, "end"), as_matrix(start, "start"))
 
     def _is_puma(self) -> bool:
+        """True for the PUMA's structure (see :func:`ikcourse.puma.puma_closed_form`)."""
         zero = (self.d[0], self.a[0], self.d[1], self.a[3], self.d[4], self.a[4], self.a[5])
         twist = np.array([np.pi / 2, 0.0, -np.pi / 2, np.pi / 2, -np.pi / 2])
-        return (self.n == 6 and not np.any(np.abs(zero) > 1e-12)
-                and not np.any(np.abs(_wrap(self.alpha[:5] - twist)) > 1e-12))
+        return (self.n == 6 and not np.any(np.abs(zero) > STRUCTURE_RCOND * self.scale)
+                and not np.any(np.abs(_wrap(self.alpha[:5] - twist)) > STRUCTURE_RCOND))
 
     def closed_form(self, target: ArrayLike, task: SpatialTask = "pose"
                     ) -> tuple[np.ndarray, np.ndarray, bool] | None:

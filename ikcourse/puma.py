@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ikcourse.dh import SpatialArm, _wrap, dh_transform, puma560, wrap_joints  # noqa: F401 (doctests)
+from ikcourse.dh import SpatialArm, _wrap, dh_transform, puma560  # noqa: F401 (puma560: doctests)
 from ikcourse.rotations import as_pose
 from ikcourse.tolerances import ANGLE_RCOND
 
@@ -68,9 +68,7 @@ def puma_closed_form(arm: SpatialArm, target: ArrayLike) -> np.ndarray:
     """
     if not isinstance(arm, SpatialArm) or arm.n != 6:
         raise ValueError(f"arm must be a 6-joint SpatialArm, got {arm!r}")
-    zero = (arm.d[0], arm.a[0], arm.d[1], arm.a[3], arm.d[4], arm.a[4], arm.a[5])
-    twist = np.array([np.pi / 2, 0.0, -np.pi / 2, np.pi / 2, -np.pi / 2])
-    if np.any(np.abs(zero) > 1e-12) or np.any(np.abs(wrap_joints(arm.alpha[:5] - twist)) > 1e-12):
+    if not arm._is_puma():
         raise ValueError("arm must have the PUMA structure (see puma_closed_form's docstring)")
     T = as_pose(target, "target")
     return _wrap(_puma_rows(arm, T, clip=False))

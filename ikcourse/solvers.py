@@ -7,10 +7,15 @@ The iteration is Newton-Raphson on the residual ``F(θ) = FK(θ) − x_d``::
 where the linear system is solved by Gauss elimination (``np.linalg.solve``), never by
 forming ``J⁻¹``. The loop is generic:
 
-* **over arm types** – :func:`solve` only uses ``arm.n``, ``arm.resolve_task(target, task)``,
-  ``arm.residual(q, target, task)`` (shape ``(..., m)``) and ``arm.jacobian(q, task)``
-  (shape ``(..., m, n)``). Whether a target can be reached at all is arm-specific and is
-  asked of an optional hook (:func:`default_reachability`), which may answer "unknown".
+* **over arm types** – :func:`solve` asks the arm only what :class:`ikcourse.protocol.Arm`
+  lists (``n``, ``scale``, ``task_dim``, ``resolve_task``, ``residual`` (..., m),
+  ``jacobian`` (..., m, n), ``tool``), and two optional hooks: whether a target can be
+  reached at all (``arm.reachability``, through :func:`default_reachability`; it may answer
+  "unknown") and its exact solutions (``arm.closed_form``, the restart seeds). No
+  ``isinstance``: ``PlanarArm`` and ``SpatialArm`` are solved by the same code.
+* **as a pipeline** – screen (validate, flatten the batch) → reach (unreachable targets are
+  not iterated) → seed (closed-form and boundary restart points) → iterate (the first
+  attempt, then the restarts) → pack (the :class:`IKResult`), each a short function.
 * **over methods** – the step ``h`` comes from a registered :class:`Method`
   (:data:`METHODS`, :func:`register_method`); a new method is a new step function, the
   loop, stopping rules and result stay the same.

@@ -39,6 +39,9 @@ DAMPING_FLOOR: float = 2 ** -25
 ROUNDING: float = 16 * EPS
 #: Joint angles within this many radians of a limit count as on it.
 LIMIT_SLACK: float = 1e-12
+#: A DH parameter this small relative to the arm's size (a twist: in radians) counts as 0
+#: when recognising the PUMA's structure.
+STRUCTURE_RCOND: float = 1e-12
 #: Relative size below which a cosine/sine pair no longer fixes an angle (the PUMA wrist:
 #: |sin θ5| below this is the wrist singularity, θ4 is set to 0 and θ6 carries θ4 + θ6).
 ANGLE_RCOND: float = 64 * EPS
