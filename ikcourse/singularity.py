@@ -7,7 +7,7 @@ a whole grid of configurations) and is built on the singular values
 The convention for "singular" (used by every function of this module)
 --------------------------------------------------------------------
 A matrix counts as **singular (rank-deficient) when its smallest singular value is at most
-``max(atol, rtol · σ1)``**, with ``rtol = SINGULAR_RTOL = 1e-8`` and ``atol = 0`` by default.
+``max(atol, rcond · σ1)``**, with ``rcond = RANK_RCOND = 1e-8`` and ``atol = 0`` by default.
 The test is *relative*, so it does not depend on units (metres or millimetres give the same
 verdict); a zero matrix is singular. Why 1e-8 ≈ √ε: the normal-equation formulas of the
 left/right inverse invert ``AᵀA`` or ``AAᵀ``, whose condition number is ``cond(A)²``; below
@@ -35,9 +35,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ikcourse._validate import as_float_array, positive_float, positive_int
-
-#: Default relative tolerance of the singularity test: σ_min <= SINGULAR_RTOL · σ_max.
-SINGULAR_RTOL: float = 1e-8
+from ikcourse.tolerances import RANK_RCOND
 
 
 def _matrices(A: ArrayLike, name: str) -> np.ndarray:
@@ -48,8 +46,8 @@ def _matrices(A: ArrayLike, name: str) -> np.ndarray:
     return arr
 
 
-def _tolerances(rtol: float, atol: float) -> tuple[float, float]:
-    return positive_float(rtol, "rtol", allow_zero=True), positive_float(atol, "atol", allow_zero=True)
+def _tolerances(rcond: float, atol: float) -> tuple[float, float]:
+    return positive_float(rcond, "rcond", allow_zero=True), positive_float(atol, "atol", allow_zero=True)
 
 
 def singular_values(J: ArrayLike) -> np.ndarray:
@@ -174,13 +172,13 @@ def condition_number(J: ArrayLike) -> np.ndarray:
         return np.where(small > 0, big / np.where(small > 0, small, 1.0), np.inf)
 
 
-def numerical_rank(J: ArrayLike, *, rtol: float = SINGULAR_RTOL, atol: float = 0.0) -> np.ndarray:
-    """The number of singular values above ``max(atol, rtol · σ_max)`` (the module's convention).
+def numerical_rank(J: ArrayLike, *, rcond: float = RANK_RCOND, atol: float = 0.0) -> np.ndarray:
+    """The number of singular values above ``max(atol, rcond · σ_max)`` (the module's convention).
 
     Parameters
     ----------
     J : array_like, shape (..., m, n)
-    rtol, atol : float
+    rcond, atol : float
         Relative and absolute tolerance, both >= 0.
 
     Returns
@@ -192,20 +190,20 @@ def numerical_rank(J: ArrayLike, *, rtol: float = SINGULAR_RTOL, atol: float = 0
     >>> numerical_rank([[0.0, 0.0, 0.0], [4.0, 2.0, 1.0]]).tolist()   # the lecture's Example 1
     1
     """
-    rtol, atol = _tolerances(rtol, atol)
+    rcond, atol = _tolerances(rcond, atol)
     s = singular_values(J)
-    tol = np.maximum(atol, rtol * s[..., :1])
+    tol = np.maximum(atol, rcond * s[..., :1])
     return np.sum(s > tol, axis=-1)
 
 
-def is_singular(J: ArrayLike, *, rtol: float = SINGULAR_RTOL, atol: float = 0.0) -> np.ndarray:
-    """True where ``J`` has less than full rank ``min(m, n)``: ``σ_min <= max(atol, rtol · σ_max)``.
+def is_singular(J: ArrayLike, *, rcond: float = RANK_RCOND, atol: float = 0.0) -> np.ndarray:
+    """True where ``J`` has less than full rank ``min(m, n)``: ``σ_min <= max(atol, rcond · σ_max)``.
 
     Parameters
     ----------
     J : array_like, shape (..., m, n)
-    rtol : float
-        Relative tolerance (default :data:`SINGULAR_RTOL` = 1e-8), >= 0.
+    rcond : float
+        Relative tolerance (default :data:`RANK_RCOND` = 1e-8), >= 0.
     atol : float
         Absolute tolerance in the units of ``J`` (default 0), >= 0.
 
@@ -222,9 +220,9 @@ def is_singular(J: ArrayLike, *, rtol: float = SINGULAR_RTOL, atol: float = 0.0)
     >>> bool(is_singular(arm.jacobian([0.0, 1e-3]), atol=1e-2))          # an absolute tolerance
     True
     """
-    rtol, atol = _tolerances(rtol, atol)
+    rcond, atol = _tolerances(rcond, atol)
     s = singular_values(J)
-    return s[..., -1] <= np.maximum(atol, rtol * s[..., 0])
+    return s[..., -1] <= np.maximum(atol, rcond * s[..., 0])
 
 
 class VelocityEllipse(NamedTuple):
@@ -319,22 +317,22 @@ def _ratio_text(ratio: float) -> str:
     return "< 1e-14" if ratio < 1e-14 else f"= {ratio:.1e}"
 
 
-def _require_full_rank(A: np.ndarray, rtol: float, formula: str) -> None:
+def _require_full_rank(A: np.ndarray, rcond: float, formula: str) -> None:
     s = np.linalg.svd(A, compute_uv=False)
-    bad = s[..., -1] <= rtol * s[..., 0]
+    bad = s[..., -1] <= rcond * s[..., 0]
     if np.any(bad):
         idx = tuple(int(i) for i in np.argwhere(np.atleast_1d(bad))[0]) if A.ndim > 2 else ()
         s_bad = s[idx] if A.ndim > 2 else s
         ratio = s_bad[-1] / s_bad[0] if s_bad[0] > 0 else 0.0
         where = f" (matrix {idx} of the batch, {int(np.sum(bad))} rank-deficient in all)" if idx else ""
-        rank = int(np.sum(s_bad > rtol * s_bad[0]))
+        rank = int(np.sum(s_bad > rcond * s_bad[0]))
         raise ValueError(
             f"A is rank-deficient{where}: rank {rank} < {min(A.shape[-2:])} "
-            f"(σ_min/σ_max {_ratio_text(ratio)}, at most rtol = {rtol:g}), so {formula} does not exist; "
+            f"(σ_min/σ_max {_ratio_text(ratio)}, at most rcond = {rcond:g}), so {formula} does not exist; "
             "use the SVD pseudoinverse (pseudoinverse, np.linalg.pinv) or damped least squares")
 
 
-def left_inverse(A: ArrayLike, *, rtol: float = SINGULAR_RTOL) -> np.ndarray:
+def left_inverse(A: ArrayLike, *, rcond: float = RANK_RCOND) -> np.ndarray:
     """The lecture's left inverse ``A⁺ = (AᵀA)⁻¹Aᵀ`` of a tall matrix (m >= n, full column rank).
 
     It satisfies ``A⁺ A = I_n`` and equals the Moore-Penrose pseudoinverse; ``A⁺ b`` is the
@@ -343,8 +341,8 @@ def left_inverse(A: ArrayLike, *, rtol: float = SINGULAR_RTOL) -> np.ndarray:
     Parameters
     ----------
     A : array_like, shape (..., m, n) with m >= n
-    rtol : float
-        The module's singularity tolerance: ``A`` must have ``σ_min > rtol · σ_max``.
+    rcond : float
+        The module's singularity tolerance: ``A`` must have ``σ_min > rcond · σ_max``.
 
     Returns
     -------
@@ -364,15 +362,15 @@ def left_inverse(A: ArrayLike, *, rtol: float = SINGULAR_RTOL) -> np.ndarray:
     >>> left_inverse([[1.0, 2.0], [2.0, 4.0], [3.0, 6.0]])  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: A is rank-deficient: rank 1 < 2 (σ_min/σ_max ..., at most rtol = 1e-08), so the left inverse (AᵀA)⁻¹Aᵀ does not exist; use the SVD pseudoinverse (pseudoinverse, np.linalg.pinv) or damped least squares
+    ValueError: A is rank-deficient: rank 1 < 2 (σ_min/σ_max ..., at most rcond = 1e-08), so the left inverse (AᵀA)⁻¹Aᵀ does not exist; use the SVD pseudoinverse (pseudoinverse, np.linalg.pinv) or damped least squares
     """
     A = _matrices(A, "A")
-    rtol = positive_float(rtol, "rtol", allow_zero=True)
+    rcond = positive_float(rcond, "rcond", allow_zero=True)
     m, n = A.shape[-2:]
     if m < n:
         raise ValueError(f"A must be tall (m >= n) for a left inverse, got shape {A.shape} "
                          "with m < n: use right_inverse")
-    _require_full_rank(A, rtol, "the left inverse (AᵀA)⁻¹Aᵀ")
+    _require_full_rank(A, rcond, "the left inverse (AᵀA)⁻¹Aᵀ")
     At = np.swapaxes(A, -1, -2)
     try:
         return np.linalg.solve(At @ A, At)
@@ -380,7 +378,7 @@ def left_inverse(A: ArrayLike, *, rtol: float = SINGULAR_RTOL) -> np.ndarray:
         raise ValueError(f"A is rank-deficient, AᵀA cannot be inverted: {exc}") from exc
 
 
-def right_inverse(A: ArrayLike, *, rtol: float = SINGULAR_RTOL) -> np.ndarray:
+def right_inverse(A: ArrayLike, *, rcond: float = RANK_RCOND) -> np.ndarray:
     """The lecture's right inverse ``A⁺ = Aᵀ(AAᵀ)⁻¹`` of a wide matrix (m <= n, full row rank).
 
     It satisfies ``A A⁺ = I_m`` and equals the Moore-Penrose pseudoinverse; ``A⁺ b`` is the
@@ -390,8 +388,8 @@ def right_inverse(A: ArrayLike, *, rtol: float = SINGULAR_RTOL) -> np.ndarray:
     Parameters
     ----------
     A : array_like, shape (..., m, n) with m <= n
-    rtol : float
-        The module's singularity tolerance: ``A`` must have ``σ_min > rtol · σ_max``.
+    rcond : float
+        The module's singularity tolerance: ``A`` must have ``σ_min > rcond · σ_max``.
 
     Returns
     -------
@@ -412,15 +410,15 @@ def right_inverse(A: ArrayLike, *, rtol: float = SINGULAR_RTOL) -> np.ndarray:
     >>> right_inverse(PlanarArm([2.0, 1.0, 1.0]).jacobian([0.0, 0.0, 0.0]))  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: A is rank-deficient: rank 1 < 2 (σ_min/σ_max ..., at most rtol = 1e-08), so the right inverse Aᵀ(AAᵀ)⁻¹ does not exist; use the SVD pseudoinverse (pseudoinverse, np.linalg.pinv) or damped least squares
+    ValueError: A is rank-deficient: rank 1 < 2 (σ_min/σ_max ..., at most rcond = 1e-08), so the right inverse Aᵀ(AAᵀ)⁻¹ does not exist; use the SVD pseudoinverse (pseudoinverse, np.linalg.pinv) or damped least squares
     """
     A = _matrices(A, "A")
-    rtol = positive_float(rtol, "rtol", allow_zero=True)
+    rcond = positive_float(rcond, "rcond", allow_zero=True)
     m, n = A.shape[-2:]
     if m > n:
         raise ValueError(f"A must be wide (m <= n) for a right inverse, got shape {A.shape} "
                          "with m > n: use left_inverse")
-    _require_full_rank(A, rtol, "the right inverse Aᵀ(AAᵀ)⁻¹")
+    _require_full_rank(A, rcond, "the right inverse Aᵀ(AAᵀ)⁻¹")
     At = np.swapaxes(A, -1, -2)
     try:
         # A⁺ = Aᵀ (AAᵀ)⁻¹  <=>  (A⁺)ᵀ = (AAᵀ)⁻¹ A  (AAᵀ is symmetric)
@@ -429,17 +427,17 @@ def right_inverse(A: ArrayLike, *, rtol: float = SINGULAR_RTOL) -> np.ndarray:
         raise ValueError(f"A is rank-deficient, AAᵀ cannot be inverted: {exc}") from exc
 
 
-def pseudoinverse(A: ArrayLike, *, rtol: float = SINGULAR_RTOL) -> np.ndarray:
+def pseudoinverse(A: ArrayLike, *, rcond: float = RANK_RCOND) -> np.ndarray:
     """The Moore-Penrose pseudoinverse from the SVD, ``A⁺ = V Σ⁺ Uᵀ``: exists for every matrix.
 
-    Singular values ``σi <= rtol · σ_max`` are treated as zero (their ``1/σi`` is replaced by 0),
+    Singular values ``σi <= rcond · σ_max`` are treated as zero (their ``1/σi`` is replaced by 0),
     so unlike :func:`left_inverse` / :func:`right_inverse` this never fails at a singularity.
-    Same result as ``np.linalg.pinv(A, rtol=rtol)``, written out to show how it works.
+    Same result as ``np.linalg.pinv(A, rtol=rcond)``, written out to show how it works.
 
     Parameters
     ----------
     A : array_like, shape (..., m, n)
-    rtol : float
+    rcond : float
         Relative cut-off, >= 0 (the module's convention).
 
     Returns
@@ -452,8 +450,8 @@ def pseudoinverse(A: ArrayLike, *, rtol: float = SINGULAR_RTOL) -> np.ndarray:
     [[0.04, 0.08], [0.08, 0.16]]
     """
     A = _matrices(A, "A")
-    rtol = positive_float(rtol, "rtol", allow_zero=True)
+    rcond = positive_float(rcond, "rcond", allow_zero=True)
     U, s, Vt = np.linalg.svd(A, full_matrices=False)
-    keep = s > rtol * s[..., :1]
+    keep = s > rcond * s[..., :1]
     s_inv = np.where(keep, 1.0 / np.where(keep, s, 1.0), 0.0)
     return np.swapaxes(Vt, -1, -2) @ (s_inv[..., :, None] * np.swapaxes(U, -1, -2))

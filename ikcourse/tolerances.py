@@ -18,6 +18,9 @@ import numpy as np
 
 EPS: float = float(np.finfo(float).eps)
 
+#: The rank test of :mod:`ikcourse.singularity` (notebook 05): a matrix is singular when
+#: σ_min <= RANK_RCOND · σ_max (1e-8 ≈ √ε: below it the normal-equation inverses lose every digit).
+RANK_RCOND: float = 1e-8
 #: Newton flags a Jacobian "singular" when its step h satisfies ‖F‖ ≤ rcond · ‖J‖_F · ‖h‖
 #: (an amplification only a reciprocal condition number ≲ this allows), or a pivot is exactly 0.
 SINGULAR_RCOND: float = 1e-13

@@ -7,7 +7,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from ikcourse import PlanarArm
-from ikcourse.singularity import (SINGULAR_RTOL, condition_number, ellipse_points, is_singular,
+from ikcourse.singularity import (RANK_RCOND, condition_number, ellipse_points, is_singular,
                                   left_inverse, manipulability, numerical_rank, pseudoinverse,
                                   right_inverse, singular_values, smallest_singular_value,
                                   velocity_ellipse)
@@ -125,19 +125,19 @@ def test_singular_tolerance_is_relative_and_documented():
     J = ARM2.jacobian([0.2, 1e-4])
     s = singular_values(J)
     assert not is_singular(J)                                # 1e-4 rad from straight: ill-conditioned, not singular
-    assert is_singular(J, rtol=1.01 * s[1] / s[0]) and not is_singular(J, rtol=0.99 * s[1] / s[0])
+    assert is_singular(J, rcond=1.01 * s[1] / s[0]) and not is_singular(J, rcond=0.99 * s[1] / s[0])
     assert is_singular(J, atol=1.01 * s[1]) and not is_singular(J, atol=0.99 * s[1])
     for unit in (1e-3, 1.0, 1e3):                            # metres, millimetres: same verdicts
         assert is_singular(unit * ARM2.jacobian([0.2, 0.0])) and not is_singular(unit * J)
     assert is_singular(np.zeros((2, 3)))
-    assert SINGULAR_RTOL == 1e-8
-    assert numerical_rank(J, rtol=0.99 * s[1] / s[0]) == 2 and numerical_rank(J, rtol=1.01 * s[1] / s[0]) == 1
+    assert RANK_RCOND == 1e-8
+    assert numerical_rank(J, rcond=0.99 * s[1] / s[0]) == 2 and numerical_rank(J, rcond=1.01 * s[1] / s[0]) == 1
 
 
 @pytest.mark.parametrize("bad", [-1e-3, float("nan"), float("inf"), "1e-8"])
 def test_tolerances_are_validated(bad):
-    with pytest.raises(ValueError, match="rtol"):
-        is_singular(np.eye(2), rtol=bad)
+    with pytest.raises(ValueError, match="rcond"):
+        is_singular(np.eye(2), rcond=bad)
     with pytest.raises(ValueError, match="atol"):
         numerical_rank(np.eye(2), atol=bad)
 
@@ -265,7 +265,7 @@ def test_near_singular_formula_loses_accuracy_but_the_svd_pseudoinverse_does_not
     rel = lambda X: np.abs(X - exact).max() / np.abs(exact).max()  # noqa: E731
     assert rel(right_inverse(J)) > 1e-5                       # ≈ ε cond²: only 3-4 digits left
     assert rel(pseudoinverse(J)) < 1e-8                       # ≈ ε cond
-    np.testing.assert_allclose(pseudoinverse(J), np.linalg.pinv(J, rtol=SINGULAR_RTOL), rtol=1e-6)
+    np.testing.assert_allclose(pseudoinverse(J), np.linalg.pinv(J, rtol=RANK_RCOND), rtol=1e-6)
     singular = ARM3.jacobian([0.0, 0.0, 0.0])
     with pytest.raises(ValueError):
         right_inverse(singular)
@@ -280,7 +280,7 @@ def test_pseudoinverse_matches_numpy_pinv_also_when_rank_deficient(m, n, rank, s
     r = min(rank, m, n)
     A = rng.normal(size=(m, r)) @ rng.normal(size=(r, n)) if r else np.zeros((m, n))
     P = pseudoinverse(A)
-    np.testing.assert_allclose(P, np.linalg.pinv(A, rtol=SINGULAR_RTOL), atol=1e-8)
+    np.testing.assert_allclose(P, np.linalg.pinv(A, rtol=RANK_RCOND), atol=1e-8)
     assert penrose_residual(A, P) < 1e-8
 
 

@@ -14,7 +14,7 @@ from numpy.typing import ArrayLike
 from ikcourse._validate import as_float_array, positive_float
 from ikcourse.arm import PlanarArm
 from ikcourse.plotting import COLORS, ArmArtist, draw_workspace, setup_workspace_axes
-from ikcourse.singularity import (SINGULAR_RTOL, condition_number, ellipse_points, is_singular,
+from ikcourse.singularity import (RANK_RCOND, condition_number, ellipse_points, is_singular,
                                   manipulability, velocity_ellipse)
 from ikcourse.widgets.base import JointExplorer, make_figure
 
@@ -29,7 +29,7 @@ class EllipseExplorer(JointExplorer):
         Initial joint angles in **radians** (default: 30° at every joint).
     scale : float
         Seconds of motion the ellipse shows (> 0): semi-axes are ``scale · σi``.
-    rtol : float
+    rcond : float
         Relative tolerance of the "singular" flag (the convention of :mod:`ikcourse.singularity`).
     figsize : (float, float)
 
@@ -56,7 +56,7 @@ class EllipseExplorer(JointExplorer):
     """
 
     def __init__(self, arm: PlanarArm, q0: ArrayLike | None = None, *, scale: float = 0.3,
-                 rtol: float = SINGULAR_RTOL, figsize: tuple[float, float] = (5.0, 5.0)) -> None:
+                 rcond: float = RANK_RCOND, figsize: tuple[float, float] = (5.0, 5.0)) -> None:
         if not isinstance(arm, PlanarArm):
             raise ValueError(f"arm must be a PlanarArm, got {arm!r}")
         self.arm = arm
@@ -64,7 +64,7 @@ class EllipseExplorer(JointExplorer):
         if q0.ndim != 1:
             raise ValueError(f"q0 must have shape ({arm.n},), got {q0.shape}")
         self.scale = positive_float(scale, "scale")
-        self.rtol = positive_float(rtol, "rtol", allow_zero=True)
+        self.rcond = positive_float(rcond, "rcond", allow_zero=True)
         self.figure = make_figure(figsize)
         ax = self.ax = self.figure.add_subplot()
         setup_workspace_axes(ax, arm)
@@ -100,7 +100,7 @@ class EllipseExplorer(JointExplorer):
         for line, k in ((self.major, 0), (self.minor, 1)):
             half = self.scale * e.axes[k] * e.directions[:, k]
             line.set_data([tip[0] - half[0], tip[0] + half[0]], [tip[1] - half[1], tip[1] + half[1]])
-        singular = bool(is_singular(J, rtol=self.rtol))
+        singular = bool(is_singular(J, rcond=self.rcond))
         cond = float(condition_number(J))
         # at a singularity (by the module's tolerance) σ2 is round-off: show ∞, not 1e16
         cond_text = "∞" if singular or not np.isfinite(cond) else f"{cond:.1f}" if cond < 1e4 else f"{cond:.1e}"
