@@ -661,11 +661,11 @@ def _restart(p: _Problem, reach: _Reach, seeds: _Seeds, run: _Run) -> None:
 
 def _border_fallback(p: _Problem, reach: _Reach, run: _Run) -> None:
     """A target within rounding of unreachable that no attempt solved is "unreachable"; it keeps
-    the closest configuration when that gets closer than the iteration did (in place)."""
+    the closest configuration when that gets closer than the iteration did, and is "converged"
+    if that configuration is within ``tol`` (in place)."""
     fail = np.flatnonzero(reach.border & (run.reason != "converged"))
     if fail.size == 0:
         return
-    run.reason[fail] = "unreachable"
     q_c = reach.closest_q[fail]
     if p.limits is not None:
         q_c, fits = _seeding.shift_into_bounds(q_c, p.limits[0], p.limits[1])
@@ -675,6 +675,8 @@ def _border_fallback(p: _Problem, reach: _Reach, run: _Run) -> None:
     better = fits & (np.linalg.norm(F_c, axis=-1) < run.err[fail])
     idx = fail[better]
     p.q[idx], run.F[idx], run.err[idx] = q_c[better], F_c[better], np.linalg.norm(F_c[better], axis=-1)
+    # the closest configuration may be within tol after all (the gap and its FK round apart)
+    run.reason[fail] = np.where(run.err[fail] <= p.tol, "converged", "unreachable")
 
 
 def _pack(p: _Problem, run: _Run) -> IKResult:

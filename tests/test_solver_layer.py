@@ -46,9 +46,10 @@ def test_f1_lm_never_raises_linalg_error():
 
 def test_f2_starting_at_the_solution_succeeds_whatever_the_scale():
     arm7 = PlanarArm([1000.0] * 7)
-    q = np.array([-2.9, 0, 0, 0, 0, 0, 0])
-    res = solve_quietly(arm7, arm7.fk(q), q, method="lm")
-    assert (res.success, res.reason, res.residual, res.iterations) == (True, "converged", 0.0, 0)
+    for q1 in (-2.9, -2.95):            # -2.95: the computed tip is 1.8e-12 beyond r_max = 7000
+        q = np.array([q1, 0, 0, 0, 0, 0, 0])
+        res = solve_quietly(arm7, arm7.fk(q), q, method="lm")
+        assert (res.success, res.reason, res.residual, res.iterations) == (True, "converged", 0.0, 0)
 
 
 def test_f3_a_batch_is_never_lost_to_an_unreachable_error():
@@ -228,7 +229,7 @@ def test_g1_g2_valid_input_never_raises_and_success_is_honest(data):
         method = "lm"
     q = np.stack([data.draw(special_q(arm.n)) for _ in range(3)])
     tgt = _targets(arm, q, task)
-    tol = 10.0 ** data.draw(st.floats(-15, -6)) * arm.scale
+    tol = 10.0 ** data.draw(st.floats(-17, -6)) * arm.scale    # down to below rounding
     res = solve_quietly(arm, tgt, np.full(arm.n, 0.3), method=method, tol=tol,
                         restarts=data.draw(st.integers(0, 3)), max_iter=30)
     recomputed = np.linalg.norm(arm.residual(res.q, tgt, task), axis=-1)
@@ -239,9 +240,21 @@ def test_g1_g2_valid_input_never_raises_and_success_is_honest(data):
     # beyond the outer circle: unreachable, with the closest point
     d = tgt[:, :2] / np.linalg.norm(tgt[:, :2], axis=-1, keepdims=True).clip(1e-300)
     far = np.where(np.linalg.norm(tgt[:, :2], axis=-1, keepdims=True) > 0, d, [1.0, 0.0]) * 1.5 * arm.scale
+    expected = np.full(len(far), 0.5 * arm.scale)
+    if task == "pose":                      # the closest pose keeps φ: its wrist misses by the gap
+        phi = tgt[:, 2]
+        wrist = far - arm.lengths[-1] * np.stack([np.cos(phi), np.sin(phi)], axis=-1)
+        expected = np.linalg.norm(wrist, axis=-1) - (arm.scale - arm.lengths[-1])
+        far = np.concatenate([far, tgt[:, 2:]], axis=-1)
     out = solve_quietly(arm, far, np.full(arm.n, 0.3), method=method, tol=tol, restarts=2)
     assert (out.reason == "unreachable").all()
-    np.testing.assert_allclose(out.residual, 0.5 * arm.scale, rtol=1e-9)
+    np.testing.assert_allclose(out.residual, expected, rtol=1e-9)
+    np.testing.assert_allclose(np.linalg.norm(arm.residual(out.q, far), axis=-1), out.residual, rtol=1e-12)
+    # an empty batch, with and without history
+    for history in (True, False, None):
+        empty = solve_quietly(arm, np.zeros((0, tgt.shape[-1])), np.full(arm.n, 0.3), method=method,
+                              tol=tol, restarts=1, history=history)
+        assert empty.q.shape == (0, arm.n) and empty.success.shape == (0,)
 
 
 @PROPERTY
