@@ -1,9 +1,8 @@
-"""Step rules beyond Newton: Jacobian transpose, pseudoinverse, damped least squares, Levenberg-Marquardt.
+"""The step rules of :func:`~ikcourse.solvers.solve` and their registry: Newton, Jacobian transpose, pseudoinverse, damped least squares, Levenberg-Marquardt.
 
 Every rule, Newton's included, is a :class:`Method` registered here in :data:`METHODS`
 (the only home of the step rules and their registry; :mod:`ikcourse.solvers` re-exports
-them), so
-``solve(arm, target, q0, method="dls")`` runs the same loop, stopping rules and result as
+them), so ``solve(arm, target, q0, method="dls")`` runs the same loop, stopping rules and result as
 Newton. With ``F = FK(θ) − x_d`` (so the task-space error is ``e = −F``) and the update
 ``θ ← θ − h``, the steps for the K active problems (``J`` of shape (K, m, n)) are:
 
