@@ -70,15 +70,6 @@ def real_float(value, name: str) -> float:
     return v
 
 
-def broadcast_shapes(**arrays: np.ndarray) -> tuple[int, ...]:
-    """The broadcast leading shape of named arrays, or a ``ValueError`` naming them all."""
-    try:
-        return np.broadcast_shapes(*(a.shape for a in arrays.values()))
-    except ValueError as exc:
-        shapes = ", ".join(f"{k} {v.shape}" for k, v in arrays.items())
-        raise ValueError(f"{' and '.join(arrays)} do not broadcast: {shapes}") from exc
-
-
 def positive_int(value, name: str, *, minimum: int = 1) -> int:
     """Return ``value`` as an int >= ``minimum`` or raise ``ValueError`` naming it."""
     if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < minimum:

@@ -20,7 +20,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ikcourse._validate import as_float_array, broadcast_shapes, choice
+from ikcourse._validate import as_float_array, choice
 from ikcourse.workspace import Reachability, annulus, chain_reachability, rounding_slack
 
 Task = Literal["position", "pose"]
@@ -201,16 +201,19 @@ class PlanarArm:
         """
         return self._tip(self._angles(q))
 
-    def _tip(self, phi: np.ndarray) -> np.ndarray:
+    def _tip(self, phi: np.ndarray, extra: int = 0) -> np.ndarray:
         # a sum over the links written out (not a matmul, whose BLAS path differs between a
-        # batch and a single configuration): the same q gives the same bits in any batch
-        c, s = np.cos(phi), np.sin(phi)
-        x = self._lengths[0] * c[..., 0]
-        y = self._lengths[0] * s[..., 0]
+        # batch and a single configuration): the same q gives the same bits in any batch.
+        # ``extra`` leaves that many more columns after (x, y), uninitialised.
+        c = np.cos(phi) * self._lengths
+        s = np.sin(phi) * self._lengths
+        out = np.empty(phi.shape[:-1] + (2 + extra,))
+        x, y = c[..., 0], s[..., 0]
         for i in range(1, self.n):
-            x = x + self._lengths[i] * c[..., i]
-            y = y + self._lengths[i] * s[..., i]
-        return np.stack([x, y], axis=-1)
+            x = x + c[..., i]
+            y = y + s[..., i]
+        out[..., 0], out[..., 1] = x, y
+        return out
 
     def pose(self, q: ArrayLike) -> np.ndarray:
         """Tip position and orientation ``(x, y, φ)`` with ``φ = θ1 + .. + θn`` (not wrapped).
@@ -229,7 +232,9 @@ class PlanarArm:
         [1.0, 1.0, 0.0]
         """
         phi = self._angles(q)
-        return np.concatenate([self._tip(phi), phi[..., -1:]], axis=-1)
+        out = self._tip(phi, extra=1)
+        out[..., 2] = phi[..., -1]
+        return out
 
     def jacobian(self, q: ArrayLike, task: Task = "position") -> np.ndarray:
         """The Jacobian ``J = ∂(x, y[, φ]) / ∂(θ1..θn)``, in closed form.
@@ -356,9 +361,9 @@ class PlanarArm:
         rep = chain_reachability(L[:-1], wrist, slack)
         q_last = phi - rep.closest_q.sum(axis=-1)
         return Reachability(gap=rep.gap, closest_q=np.concatenate([rep.closest_q, q_last[..., None]], -1),
-                            boundary=rep.boundary, reachable=rep.reachable, nearest=rep.nearest,
+                            boundary=rep.boundary, reachable=rep.reachable,
                             distance=rep.distance, infinite=rep.infinite, r_min=rep.r_min,
-                            r_max=rep.r_max, target=target)
+                            r_max=rep.r_max, target=wrist)
 
     def closed_form(self, target: ArrayLike, task: Task = "position"
                     ) -> tuple[np.ndarray, np.ndarray, bool] | None:
@@ -434,11 +439,14 @@ class PlanarArm:
         """
         target = as_float_array(target, "target")
         task = task_for_target(target, task)
-        tool = self.tool(q, task)
-        broadcast_shapes(q=np.empty(tool.shape[:-1]), target=np.empty(target.shape[:-1]))
+        tool = self.pose(q) if task == "pose" else self.fk(q)
+        try:
+            f = tool - target
+        except ValueError as exc:
+            raise ValueError(f"target {target.shape} does not broadcast against q's leading "
+                             f"axes {tool.shape[:-1]}") from exc
         if task == "position":
-            return tool - target
-        f = tool - target
+            return f
         return np.concatenate([f[..., :2], wrap_angle(f[..., 2:])], axis=-1)
 
 

@@ -68,6 +68,9 @@ class Arm(Protocol):
     def residual(self, q: ArrayLike, target: ArrayLike, task: str | None = None) -> np.ndarray: ...
 
 
+_ANSWERING: set[type] = set()
+
+
 def require_arm(arm: Any, name: str = "arm") -> Arm:
     """``arm`` if it answers the :class:`Arm` protocol, else a ``ValueError`` naming what is missing.
 
@@ -78,7 +81,8 @@ def require_arm(arm: Any, name: str = "arm") -> Arm:
     ...
     ValueError: arm must answer the Arm protocol (ikcourse.protocol.Arm), got <object ...>; it lacks n, scale, task_dim, resolve_task, tool, displacement, jacobian, residual
     """
-    if isinstance(arm, Arm):
+    if type(arm) in _ANSWERING or isinstance(arm, Arm):
+        _ANSWERING.add(type(arm))           # the protocol check walks every member: once per type
         return arm
     missing = [k for k in ("n", "scale", "task_dim", "resolve_task", "tool", "displacement",
                            "jacobian", "residual") if not hasattr(arm, k)]

@@ -72,10 +72,6 @@ class Reachability:
         Within ``slack`` of a boundary (either side), so ``closest_q`` solves it to ``slack``.
     reachable : numpy.ndarray of bool, shape (...)
         ``gap <= slack``: reachable, counting a target rounded just outside as on the boundary.
-    nearest : numpy.ndarray, shape (..., 2), optional
-        The nearest reachable point of the tested point (the target itself when reachable, else
-        its radial projection on the nearer circle; for the base of an arm with ``r_min > 0``,
-        whose nearest points form a circle, the one in direction +x).
     distance : numpy.ndarray, shape (...), optional
         Distance of every tested point from the base.
     infinite : numpy.ndarray of bool, shape (...), optional
@@ -83,8 +79,8 @@ class Reachability:
         ``slack``): infinitely many solutions.
     r_min, r_max : float, optional
         The reach of the tested chain.
-    target : numpy.ndarray, optional
-        The targets, as given.
+    target : numpy.ndarray, shape (..., 2), optional
+        The tested points: the targets, as given (for a planar pose task: their wrists).
 
     Examples
     --------
@@ -99,12 +95,27 @@ class Reachability:
     closest_q: np.ndarray
     boundary: np.ndarray
     reachable: np.ndarray
-    nearest: np.ndarray | None = None
     distance: np.ndarray | None = None
     infinite: np.ndarray | None = None
     r_min: float | None = None
     r_max: float | None = None
     target: np.ndarray | None = None
+
+    @property
+    def nearest(self) -> np.ndarray | None:
+        """The nearest reachable point of each tested point, shape (..., 2) (None if unknown).
+
+        The point itself when reachable, else its radial projection on the nearer circle (for
+        the base of an arm with ``r_min > 0``, whose nearest points form a circle, the one in
+        direction +x).
+        """
+        if self.target is None or self.r_max is None:
+            return None
+        r = self.distance
+        radius = np.clip(r, self.r_min, self.r_max)
+        direction = np.where((r > 0)[..., None], self.target / np.where(r > 0, r, 1.0)[..., None],
+                             np.array([1.0, 0.0]))
+        return np.where(self.reachable[..., None], self.target, radius[..., None] * direction)
 
     @property
     def all_reachable(self) -> bool:
@@ -125,9 +136,10 @@ def chain_reachability(lengths: np.ndarray, point: np.ndarray, slack: float = 0.
     """Reachability of points ``(..., 2)`` by a planar chain with links ``lengths`` (k,).
 
     A point within ``slack`` (a length) outside the annulus counts as reachable, on the
-    boundary (its ``gap`` is still the exact distance). ``closest_q`` (..., k): all links stretched towards the point (outer circle
-    and beyond), or the longest link towards it and every other folded back (inner circle and
-    inside it); elsewhere the stretched configuration (valid, not a solution).
+    boundary (its ``gap`` is still the exact distance). ``closest_q`` (..., k): all links
+    stretched towards the point (outer circle and beyond), or the longest link towards it and
+    every other folded back (inner circle and inside it); elsewhere the stretched
+    configuration (valid, not a solution).
 
     Examples
     --------
@@ -145,21 +157,16 @@ def chain_reachability(lengths: np.ndarray, point: np.ndarray, slack: float = 0.
     reachable = outside <= slack
     boundary = (np.abs(r - r_max) <= slack) | (np.abs(r - r_min) <= slack)
     infinite = reachable & (r == 0)
-    radius = np.clip(r, r_min, r_max)
-    direction = np.where((r > 0)[..., None], point / np.where(r > 0, r, 1.0)[..., None],
-                         np.array([1.0, 0.0]))
-    nearest = np.where(reachable[..., None], point, radius[..., None] * direction)
-    if k == 0:
-        closest = np.zeros(r.shape + (0,))
-    else:
-        folded = np.full(k, np.pi)
-        folded[int(np.argmax(lengths))] = 0.0
-        inner = r < 0.5 * (r_min + r_max) if r_min > 0 else np.zeros(r.shape, dtype=bool)
-        inner = inner & (r <= r_min + slack)
-        phi = alpha[..., None] + np.where(inner[..., None], folded, 0.0)
-        closest = np.diff(phi, axis=-1, prepend=0.0)
+    closest = np.zeros(r.shape + (k,))
+    if k:
+        closest[..., 0] = alpha                       # stretched towards the point
+        if r_min > 0:
+            inner = (r <= r_min + slack) & (r < 0.5 * (r_min + r_max))
+            if np.any(inner):                         # folded: longest link out, the rest back
+                folded = np.full(k, np.pi)
+                folded[int(np.argmax(lengths))] = 0.0
+                closest[inner] = np.diff(alpha[inner][..., None] + folded, axis=-1, prepend=0.0)
     return Reachability(gap=outside, closest_q=closest, boundary=boundary, reachable=reachable,
-                        nearest=nearest,
                         distance=r, infinite=infinite, r_min=r_min, r_max=r_max, target=point)
 
 
