@@ -253,8 +253,8 @@ def lecture_two_link_ik(l1: float, l2: float, target: ArrayLike) -> np.ndarray:
     ``θ2 = π − cos⁻¹((L1² + L2² − P²) / (2 L1 L2))``,
     ``θ1 = tan⁻¹(y/x) − cos⁻¹((L1² + P² − L2²) / (2 L1 P))``. Right only for ``x > 0``: for
     ``x < 0`` tan⁻¹ returns the direction of the point opposite the target (off by π), at
-    ``x = 0`` it divides by zero, and outside the workspace ``cos⁻¹`` returns NaN. No input
-    checks beyond shapes. Use :func:`two_link_ik`.
+    ``x = 0`` it divides by zero, and outside the workspace ``cos⁻¹`` returns NaN. Input is
+    checked only for shape and finiteness (a ValueError naming it). Use :func:`two_link_ik`.
 
     Parameters
     ----------
