@@ -205,13 +205,17 @@ class PlanarArm:
         # a sum over the links written out (not a matmul, whose BLAS path differs between a
         # batch and a single configuration): the same q gives the same bits in any batch.
         # ``extra`` leaves that many more columns after (x, y), uninitialised.
-        c = np.cos(phi) * self._lengths
-        s = np.sin(phi) * self._lengths
-        out = np.empty(phi.shape[:-1] + (2 + extra,))
-        x, y = c[..., 0], s[..., 0]
+        # The links go on the first axis, contiguous (a copy): every per-link row is one fast
+        # pass, and cos/sin see a contiguous array for one configuration and for a batch alike
+        # (numpy may use another, differently rounded, loop for strided input).
+        L = self._lengths
+        by_link = np.ascontiguousarray(np.moveaxis(phi, -1, 0))
+        c, s = np.cos(by_link), np.sin(by_link)
+        x, y = L[0] * c[0], L[0] * s[0]
         for i in range(1, self.n):
-            x = x + c[..., i]
-            y = y + s[..., i]
+            x = x + L[i] * c[i]
+            y = y + L[i] * s[i]
+        out = np.empty(phi.shape[:-1] + (2 + extra,))
         out[..., 0], out[..., 1] = x, y
         return out
 
