@@ -98,10 +98,7 @@ def test_presentation_copy_only_drops_the_continue_markers():
 #: Longest code cell an instructor can read out on a slide (cells tagged hide-input show no code).
 MAX_SLIDE_CODE_LINES = 16
 #: Cells allowed to be longer for now, with the reason (the first line of the cell identifies it).
-LONG_CODE_ALLOWED = {
-    # notebook 09's DLS-through-the-wrist loop: issue 14 replaces it by ikcourse.trajectory.follow
-    ("09_spatial_arm.ipynb", "q_near = np.array([0.3, -0.5, 0.4, 0.0, np.radians(0.5), 0.0"),
-}
+LONG_CODE_ALLOWED: set[tuple[str, str]] = set()   # none now (09's DLS loop became the library's follow)
 
 
 def long_code_cells(nb, name: str) -> list[str]:
