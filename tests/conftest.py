@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import matplotlib
+import pytest
 from hypothesis import HealthCheck, settings
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -18,3 +19,19 @@ matplotlib.use("Agg")
 settings.register_profile("ikcourse", derandomize=True, max_examples=100, deadline=None,
                           database=None, suppress_health_check=[HealthCheck.too_slow])
 settings.load_profile("ikcourse")
+
+
+#: test files that build or read the static decks in build/slides/: one xdist worker runs them
+DECK_FILES = {"test_slides.py", "test_browser.py", "test_pdf.py"}
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(config, items):
+    """Under ``pytest -n 2 --dist loadgroup`` (what tools/course.py test runs): every file's tests
+    on one worker, in order (a notebook's cells share one kernel; module fixtures start servers
+    once), and the files that share build/slides/ on the same worker."""
+    if not hasattr(config, "workerinput") and config.getoption("dist", "no") == "no":
+        return
+    for item in items:
+        name = item.path.name
+        item.add_marker(pytest.mark.xdist_group("decks" if name in DECK_FILES else str(item.path)))

@@ -38,6 +38,9 @@ STAMP = ".ikcourse-installed"
 #: solutions copies); the second-Python pass runs everything else.
 MAIN_PASS_ONLY = "once"
 IS_WINDOWS = os.name == "nt"
+#: the main pass of a full ``test``: both cores (each test file stays on one worker: tests/conftest.py),
+#: and the slowest tests listed at the end
+MAIN_PASS_ARGS = ["-n", "2", "--dist", "loadgroup", "--durations=25"]
 #: set in the environment of the second-Python pass (which is ``course.py test`` again)
 SECOND_PASS_ENV = "IKCOURSE_SECOND_PASS"
 
@@ -402,7 +405,7 @@ def command_test(args: list[str]) -> int:
         return run([python, "-m", "pytest", *args], cwd=ROOT)
     log = ROOT / "build" / "second-python.log"
     background = start_second_python_pass(python, log)
-    status = run([python, "-m", "pytest"], cwd=ROOT)
+    status = run([python, "-m", "pytest", *MAIN_PASS_ARGS], cwd=ROOT)
     if status == 130 and background is not None:  # Ctrl+C: stop the background pass too
         background.kill()
     second = finish_second_python_pass(background, log)

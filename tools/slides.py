@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import hashlib
+import os
 import re
 import shutil
 import subprocess
@@ -30,8 +31,11 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOK_GLOB = "notebooks/*.ipynb"
-DEFAULT_OUT = ROOT / "build" / "slides"
-NPM_CACHE = ROOT / "build" / "npm-cache"
+#: the second-Python pass of ``tools/course.py test`` runs at the same time as the main pass:
+#: its decks (tests/test_slides.py) go to a folder of their own
+BUILD = ROOT / "build" / ("second-pass" if os.environ.get("IKCOURSE_SECOND_PASS") else ".")
+DEFAULT_OUT = (BUILD / "slides").resolve()
+NPM_CACHE = (BUILD / "npm-cache").resolve()
 TEMPLATE_DIR = Path(__file__).resolve().parent / "slides_template"
 SLIDE_SIZE = (1280, 720)
 HIDE_INPUT_TAG = "hide-input"
