@@ -17,7 +17,7 @@ def test_placeholder_is_not_attempted(check):
 
 
 @pytest.mark.parametrize("check", CHECKS, ids=lambda c: c.__name__)
-@pytest.mark.parametrize("answer", GARBAGE, ids=repr)
+@pytest.mark.parametrize("answer", GARBAGE, ids=lambda v: "object()" if type(v) is object else repr(v))   # stable ids (xdist)
 def test_checks_never_raise(check, answer):
     result = check(answer)
     assert isinstance(result, CheckResult) and result.status == "incorrect"
