@@ -115,10 +115,10 @@ def _no_venv_message() -> str:
             "elsewhere install Python from python.org, then run this again")
 
 
-def create_venv(venv: Path) -> None:
+def create_venv(venv: Path, what: str = "the course's virtual environment") -> None:
     """Make ``venv`` with the running interpreter (and pip); a failed attempt leaves nothing."""
     _check_venv_module()
-    say(f"creating the course's virtual environment {venv} with Python "
+    say(f"creating {what} {venv} with Python "
         f"{platform.python_version()} ...")
     try:
         proc = subprocess.run([sys.executable, "-m", "venv", str(venv)], capture_output=True, text=True,
@@ -199,7 +199,7 @@ def setup_tools(venv: Path, requirements: Path) -> Path:
     if python.exists() and python_version(python) is None:
         shutil.rmtree(venv, ignore_errors=True)
     if not python.exists():
-        create_venv(venv)
+        create_venv(venv, f"a tools environment for {requirements.name}")
     digest = hashlib.sha256(requirements.read_bytes() + repr(python_version(python)).encode()).hexdigest()
     stamp = venv / STAMP
     if stamp.exists() and digest in stamp.read_text().split():
