@@ -158,15 +158,21 @@ def pip_install(python: Path, args: list[str], what: str) -> None:
     raise CourseError(f"could not install {what} (pip exit {proc.returncode}): {_last_line(text)}")
 
 
-def setup(with_tests: bool = False, venv: Path | None = None) -> Path:
-    """Create / update the venv when needed; return its interpreter. Never touches notebooks."""
-    venv = venv or venv_dir()
+def ensure_venv(venv: Path, what: str = "the course's virtual environment") -> Path:
+    """``venv``'s interpreter: made when missing, made again when it no longer runs."""
     python = venv_python(venv)
     if python.exists() and python_version(python) is None:
         say(f"the virtual environment {venv} does not run (made by a Python that is gone?): re-creating it")
         shutil.rmtree(venv, ignore_errors=True)
     if not python.exists():
-        create_venv(venv)
+        create_venv(venv, what)
+    return python
+
+
+def setup(with_tests: bool = False, venv: Path | None = None) -> Path:
+    """Create / update the venv when needed; return its interpreter. Never touches notebooks."""
+    venv = venv or venv_dir()
+    python = ensure_venv(venv)
     version = python_version(python)
     if version is None or version[:2] not in SUPPORTED:
         raise CourseError(f"{venv} runs Python {version and '.'.join(map(str, version))}; "
@@ -195,11 +201,7 @@ def setup_tools(venv: Path, requirements: Path) -> Path:
     Made with the running Python; installed from ``requirements`` only when that file or the
     interpreter changed (a stamp holds their hash), like :func:`setup`.
     """
-    python = venv_python(venv)
-    if python.exists() and python_version(python) is None:
-        shutil.rmtree(venv, ignore_errors=True)
-    if not python.exists():
-        create_venv(venv, f"a tools environment for {requirements.name}")
+    python = ensure_venv(venv, f"a tools environment for {requirements.name}")
     digest = hashlib.sha256(requirements.read_bytes() + repr(python_version(python)).encode()).hexdigest()
     stamp = venv / STAMP
     if stamp.exists() and digest in stamp.read_text().split():
