@@ -155,6 +155,17 @@ class PlanarArm:
         q = as_float_array(q, name, last_dim=self.n)
         return np.cumsum(q, axis=-1)
 
+    def _link_angles(self, q: np.ndarray) -> np.ndarray:
+        """The absolute angles φ1..φn of configurations ``q`` (..., n), links first: shape
+        (n, ...), contiguous. The same sums, in the same order, as ``np.cumsum(q, axis=-1)``
+        (so the same bits), without cumsum's slow pass along a short last axis."""
+        by_joint = np.moveaxis(q, -1, 0)
+        phi = np.empty(by_joint.shape)
+        phi[0] = by_joint[0]
+        for i in range(1, self.n):
+            phi[i] = phi[i - 1] + by_joint[i]
+        return phi
+
     def joint_positions(self, q: ArrayLike) -> np.ndarray:
         """Positions of the base, every joint and the tip.
 
@@ -199,23 +210,23 @@ class PlanarArm:
         >>> arm.fk(np.zeros((500, 500, 2))).shape        # a whole grid in one call
         (500, 500, 2)
         """
-        return self._tip(self._angles(q))
+        return self._tip(self._link_angles(as_float_array(q, "q", last_dim=self.n)))
 
-    def _tip(self, phi: np.ndarray, extra: int = 0) -> np.ndarray:
+    def _tip(self, by_link: np.ndarray, extra: int = 0, cs: tuple | None = None) -> np.ndarray:
         # a sum over the links written out (not a matmul, whose BLAS path differs between a
         # batch and a single configuration): the same q gives the same bits in any batch.
-        # ``extra`` leaves that many more columns after (x, y), uninitialised.
-        # The links go on the first axis, contiguous (a copy): every per-link row is one fast
-        # pass, and cos/sin see a contiguous array for one configuration and for a batch alike
-        # (numpy may use another, differently rounded, loop for strided input).
+        # ``by_link`` is the link angles, links first and contiguous (:meth:`_link_angles`):
+        # every per-link row is one fast pass, and cos/sin see a contiguous array for one
+        # configuration and for a batch alike (numpy may use another, differently rounded,
+        # loop for strided input). ``cs`` = (cos, sin) of it when already computed; ``extra``
+        # leaves that many more columns after (x, y), uninitialised.
         L = self._lengths
-        by_link = np.ascontiguousarray(np.moveaxis(phi, -1, 0))
-        c, s = np.cos(by_link), np.sin(by_link)
+        c, s = (np.cos(by_link), np.sin(by_link)) if cs is None else cs
         x, y = L[0] * c[0], L[0] * s[0]
         for i in range(1, self.n):
             x = x + L[i] * c[i]
             y = y + L[i] * s[i]
-        out = np.empty(phi.shape[:-1] + (2 + extra,))
+        out = np.empty(by_link.shape[1:] + (2 + extra,))
         out[..., 0], out[..., 1] = x, y
         return out
 
@@ -235,9 +246,9 @@ class PlanarArm:
         >>> PlanarArm([1.0, 1.0]).pose([np.pi / 2, -np.pi / 2]).round(6).tolist()
         [1.0, 1.0, 0.0]
         """
-        phi = self._angles(q)
+        phi = self._link_angles(as_float_array(q, "q", last_dim=self.n))
         out = self._tip(phi, extra=1)
-        out[..., 2] = phi[..., -1]
+        out[..., 2] = phi[-1]
         return out
 
     def jacobian(self, q: ArrayLike, task: Task = "position") -> np.ndarray:
@@ -266,16 +277,44 @@ class PlanarArm:
         (4, 3, 3)
         """
         choice(task, "task", TASKS)
-        phi = self._angles(q)
-        lx = self._lengths * np.cos(phi)
-        ly = self._lengths * np.sin(phi)
-        # reverse cumulative sums: column i collects links i..n
-        dx = 0.0 - np.flip(np.cumsum(np.flip(ly, -1), -1), -1)  # 0.0 - x avoids printing -0.0
-        dy = np.flip(np.cumsum(np.flip(lx, -1), -1), -1)
-        rows = [dx, dy]
-        if task == "pose":
-            rows.append(np.ones_like(dx))
-        return np.stack(rows, axis=-2)
+        phi = self._link_angles(as_float_array(q, "q", last_dim=self.n))
+        J = self._jacobian_links(np.cos(phi), np.sin(phi), TASK_DIM[task])
+        return np.ascontiguousarray(np.moveaxis(J, (0, 1), (-2, -1)))
+
+    def _jacobian_links(self, c: np.ndarray, s: np.ndarray, m: int) -> np.ndarray:
+        """The Jacobian from cos φi, sin φi (n, ...), rows and columns first: shape (m, n, ...).
+
+        Column i collects links i..n, summed from the tip inwards (``lx[n-1] + lx[n-2] + ...``,
+        the order of a reversed cumulative sum); ``0.0 - x`` avoids printing -0.0."""
+        n = self.n
+        L = self._lengths.reshape((n,) + (1,) * (c.ndim - 1))
+        lx, ly = L * c, L * s
+        J = np.empty((m, n) + c.shape[1:])
+        sx, sy = lx[n - 1], ly[n - 1]
+        J[0, n - 1], J[1, n - 1] = 0.0 - sy, sx
+        for i in range(n - 2, -1, -1):
+            sx, sy = sx + lx[i], sy + ly[i]
+            J[0, i], J[1, i] = 0.0 - sy, sx
+        if m == 3:
+            J[2] = 1.0
+        return J
+
+    def _residual_jacobian(self, q: np.ndarray, target: np.ndarray, task: str
+                           ) -> tuple[np.ndarray, np.ndarray]:
+        """``(residual(q, target, task), jacobian(q, task))`` from one pass over the links, for
+        the solvers (an optional hook of :func:`ikcourse.solve`): q (K, n) and target (K, m),
+        float arrays already checked, so nothing is validated here. The same bits (and, for
+        the Jacobian, the same memory layout) as the two public methods."""
+        phi = self._link_angles(q)
+        c, s = np.cos(phi), np.sin(phi)
+        m = TASK_DIM[task]
+        tool = self._tip(phi, extra=m - 2, cs=(c, s))
+        if m == 3:
+            tool[..., 2] = phi[-1]
+        F = tool - target
+        if m == 3:
+            F[..., 2] = wrap_angle(F[..., 2])
+        return F, np.ascontiguousarray(self._jacobian_links(c, s, m).transpose(2, 0, 1))
 
     def resolve_task(self, target: ArrayLike, task: Task | None = None) -> str:
         """The task a target asks for: ``task`` if given (checked), else 2 values → position, 3 → pose.

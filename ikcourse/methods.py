@@ -131,9 +131,12 @@ def newton_step(J: np.ndarray, F: np.ndarray, state: dict, options: dict
                 ) -> tuple[np.ndarray, np.ndarray]:
     """The Newton-Raphson step: solve ``J h = F`` by Gauss elimination, stacked.
 
-    All K systems go to one ``np.linalg.solve`` call (LU with partial pivoting). A problem
+    LU with partial pivoting, all K systems at once: 2 x 2 and 3 x 3 systems element by
+    element, with LAPACK's own sequence of operations (the same bits as ``np.linalg.solve``,
+    an order of magnitude faster than K LAPACK calls), larger ones in one
+    ``np.linalg.solve`` call. A problem
     is flagged singular, and gets ``h = 0``, when its Jacobian is exactly singular (a zero
-    pivot: LAPACK's ``LinAlgError`` is caught and only that problem is flagged) or when
+    pivot; for LAPACK, its ``LinAlgError`` is caught and only that problem is flagged) or when
     the step is absurdly large for the residual, ``‖F‖ ≤ rcond · ‖J‖_F · ‖h‖``, which
     happens only if σ_min(J)/σ_max(J) ≲ √n · rcond (since ‖F‖ = ‖J h‖ ≥ σ_min ‖h‖).
 
@@ -162,19 +165,121 @@ def newton_step(J: np.ndarray, F: np.ndarray, state: dict, options: dict
     singular = np.zeros(F.shape[0], dtype=bool)
     h = np.zeros(F.shape)
     with np.errstate(all="ignore"):
-        try:
-            h = np.linalg.solve(J, F[..., None])[..., 0]
-        except np.linalg.LinAlgError:  # some matrix has an exactly zero pivot
-            exact = np.linalg.det(J) == 0
-            singular |= exact
-            good = np.flatnonzero(~exact)
-            if good.size:
-                h[good] = np.linalg.solve(J[good], F[good][..., None])[..., 0]
-        size = np.linalg.norm(h, axis=-1)
-        huge = np.linalg.norm(F, axis=-1) <= rcond * np.linalg.norm(J, axis=(-2, -1)) * size
-        singular |= (huge & (size > 0)) | ~np.all(np.isfinite(h), axis=-1)
+        if 0 < F.shape[-1] <= _SMALL and F.shape[0] >= _SMALL_BATCH:
+            # LAPACK's arithmetic element by element (the same bits); an exactly singular
+            # system gives a step that is not finite, flagged below
+            h = _lu_solve_small(J, F)
+        else:
+            try:
+                h = np.linalg.solve(J, F[..., None])[..., 0]
+            except np.linalg.LinAlgError:  # some matrix has an exactly zero pivot
+                exact = np.linalg.det(J) == 0
+                singular |= exact
+                good = np.flatnonzero(~exact)
+                if good.size:
+                    h[good] = np.linalg.solve(J[good], F[good][..., None])[..., 0]
+        size = _row_norm(h)
+        huge = _row_norm(F) <= rcond * np.sqrt(np.einsum("kij,kij->k", J, J)) * size
+        singular |= (huge & (size > 0)) | ~_rows_finite(h)
     h[singular] = 0.0
     return h, singular
+
+
+def _row_norm(x: np.ndarray) -> np.ndarray:
+    """``np.linalg.norm(x, axis=-1)`` for x (K, d), the same bits, without its checks.
+
+    numpy sums the squares of a short last axis (d < 8) one after the other, starting from
+    the first (its pairwise sum only splits longer rows); for many rows the columns are added
+    here in that order, as d vector operations over K rows instead of a slow reduction over a
+    3-element axis. Few rows, or longer ones, go to numpy's own reduction."""
+    if x.ndim != 2 or not 0 < x.shape[-1] < 8 or x.shape[0] < 64:
+        return np.sqrt(np.add.reduce(x * x, axis=-1))
+    acc = x[:, 0] * x[:, 0]
+    for i in range(1, x.shape[-1]):
+        acc = acc + x[:, i] * x[:, i]
+    return np.sqrt(acc)
+
+
+def _rows_finite(x: np.ndarray) -> np.ndarray:
+    """``np.all(np.isfinite(x), axis=-1)`` for x (K, d), column by column."""
+    if x.ndim != 2 or x.shape[-1] == 0 or x.shape[-1] > 8 or x.shape[0] < 64:
+        return np.all(np.isfinite(x), axis=-1)
+    ok = np.isfinite(x[:, 0])
+    for i in range(1, x.shape[-1]):
+        ok &= np.isfinite(x[:, i])
+    return ok
+
+
+#: Largest system that :func:`_lu_solve_small` solves element by element, and the number of
+#: systems from which that is faster than one LAPACK call per system (below it, LAPACK: the
+#: same bits either way, so the choice never changes a result).
+_SMALL = 3
+_SMALL_BATCH = 96
+
+
+def _lu_solve_small(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Solve K small systems ``A x = b``: A (K, s, s) with s <= 3, b (K, s); returns x (K, s).
+
+    The arithmetic is LAPACK's ``dgesv`` as numpy calls it (OpenBLAS: left-looking LU with
+    partial pivoting, the first largest pivot, multipliers scaled by the pivot's reciprocal;
+    forward then back substitution, column by column) written out operation by operation over
+    all K systems at once, so x has the same bits as ``np.linalg.solve(A, b[..., None])`` but
+    costs a few dozen vector operations instead of K LAPACK calls. Where a pivot is exactly 0
+    (an exactly singular system, where LAPACK raises) x is not finite. Call it inside
+    ``np.errstate(all="ignore")``.
+    """
+    K, s = b.shape
+    if s == 3:
+        M = np.empty((3, 4, K))
+        M[:, :3] = A.transpose(1, 2, 0)
+        M[:, 3] = b.T
+        return _lu_solve3(M).T
+    if s == 1:
+        return b / A[:, 0]
+    c0, c1 = A[:, 0, 0], A[:, 1, 0]
+    s0 = np.abs(c1) > np.abs(c0)              # rows exchanged
+    u00, o = np.where(s0, c1, c0), np.where(s0, c0, c1)
+    l10 = o * (1.0 / u00)
+    u01 = np.where(s0, A[:, 1, 1], A[:, 0, 1])
+    u11 = np.where(s0, A[:, 0, 1], A[:, 1, 1]) - l10 * u01
+    f0, f1 = np.where(s0, b[:, 1], b[:, 0]), np.where(s0, b[:, 0], b[:, 1])
+    x = np.empty((2, K))
+    np.divide(f1 - f0 * l10, u11, out=x[1])
+    np.divide(f0 - x[1] * u01, u00, out=x[0])
+    return x.T
+
+
+def _lu_solve3(M: np.ndarray) -> np.ndarray:
+    """:func:`_lu_solve_small` for 3 x 3 systems, M (3, 4, K) the augmented rows [A | b];
+    returns x (3, K). Rows are exchanged whole (the same values as LAPACK's exchanges)."""
+    m = np.abs(M[:, 0])
+    p1 = m[1] > m[0]                           # the first largest |a_i0| is the pivot
+    p2 = m[2] > np.maximum(m[0], m[1])
+    p1 &= ~p2
+    R0 = np.where(p2, M[2], np.where(p1, M[1], M[0]))           # the pivot row (4, K)
+    B = np.where(np.stack([p1, p2])[:, None, :], M[0], M[1:])    # rows 1, 2 after the exchange
+    u00, u01, u02, f0 = R0
+    l = B[:, 0] * (1.0 / u00)                  # the multipliers of rows 1, 2
+    W = np.empty((2, 5) + l.shape[1:])
+    np.subtract(B[:, 1], l * u01, out=W[:, 0])  # column 1 eliminated
+    W[:, 1] = l
+    W[:, 2] = B[:, 2]
+    np.multiply(l, u02, out=W[:, 3])           # column 2 waits: LAPACK sums l20 u02 + l21 u12
+    np.subtract(B[:, 3], l * f0, out=W[:, 4])  # the right-hand side eliminated
+    t = np.abs(W[:, 0])
+    q = t[1] > t[0]
+    P = np.where(q, W[1], W[0])                # the second pivot row
+    O = np.where(q, W[0], W[1])
+    u11, _, t1, s1, y1 = P
+    o, _, t2, s2, f2 = O
+    l21 = o * (1.0 / u11)
+    u12 = t1 - s1
+    u22 = t2 - (s2 + l21 * u12)
+    x = np.empty((3,) + l.shape[1:])
+    np.divide(f2 - y1 * l21, u22, out=x[2])
+    np.divide(y1 - x[2] * u12, u11, out=x[1])
+    np.divide((f0 - x[2] * u02) - x[1] * u01, u00, out=x[0])
+    return x
 
 
 def damping_value(value: object, name: str = "damping") -> float:
@@ -198,8 +303,8 @@ def damping_value(value: object, name: str = "damping") -> float:
 
 def _no_descent(J: np.ndarray, F: np.ndarray, g: np.ndarray, rcond: float) -> np.ndarray:
     """Mask (K,) of problems whose gradient g = JᵀF vanishes while F does not."""
-    fn = np.linalg.norm(F, axis=-1)
-    return (np.linalg.norm(g, axis=-1) <= rcond * np.linalg.norm(J, axis=(-2, -1)) * fn) & (fn > 0)
+    fn = _row_norm(F)
+    return (_row_norm(g) <= rcond * np.sqrt(np.einsum("kij,kij->k", J, J)) * fn) & (fn > 0)
 
 
 def damped_step(J: np.ndarray, F: np.ndarray, damping: np.ndarray | float) -> np.ndarray:
@@ -235,7 +340,7 @@ def damped_step(J: np.ndarray, F: np.ndarray, damping: np.ndarray | float) -> np
     K, m, n = J.shape
     lam = np.array(np.broadcast_to(np.asarray(damping, dtype=float), (K,)))
     h = _damped_solve(J, F, lam)
-    bad = ~np.all(np.isfinite(h), axis=-1)
+    bad = ~_rows_finite(h)
     if bad.any():
         # singular in floating point (λ² lost next to ‖J‖²): redo those problems alone, with
         # the smallest damping that keeps J Jᵀ + λ² I invertible; the others are untouched
@@ -253,6 +358,18 @@ def _damped_solve(J: np.ndarray, F: np.ndarray, lam: np.ndarray) -> np.ndarray:
     with np.errstate(all="ignore"):
         A = J @ Jt + lam2 * np.eye(m) if m <= n else Jt @ J + lam2 * np.eye(n)
         rhs = F[..., None] if m <= n else Jt @ F[..., None]
+        if 0 < min(m, n) <= _SMALL and K >= _SMALL_BATCH:
+            # LAPACK's arithmetic element by element (the same bits); not finite where singular
+            y = _lu_solve_small(A, rhs[..., 0])
+            if m > n:
+                return y
+            h = np.empty((K, n))
+            for j in range(n):           # Jᵀ y, summed in the order of the matmul's
+                acc = J[:, 0, j] * y[:, 0]
+                for i in range(1, m):
+                    acc = acc + J[:, i, j] * y[:, i]
+                h[:, j] = acc
+            return h
         try:
             y = np.linalg.solve(A, rhs)
         except np.linalg.LinAlgError:      # an exactly zero pivot somewhere: one by one
@@ -370,7 +487,7 @@ def dls_step(J: np.ndarray, F: np.ndarray, state: dict, options: dict
     rcond = positive_float(options.get("rcond", GRADIENT_RCOND), "rcond", allow_zero=True)
     h = damped_step(J, F, lam)
     g = np.einsum("kmn,km->kn", J, F)
-    singular = _no_descent(J, F, g, rcond) | ~np.all(np.isfinite(h), axis=-1)
+    singular = _no_descent(J, F, g, rcond) | ~_rows_finite(h)
     h[singular] = 0.0
     return h, singular
 
@@ -428,7 +545,7 @@ def lm_step(J: np.ndarray, F: np.ndarray, state: dict, options: dict
         raise ValueError(f"up and down must be > 1, got up={up!r}, down={down!r}")
     rcond = positive_float(options.get("rcond", GRADIENT_RCOND), "rcond", allow_zero=True)
     K, m, n = J.shape
-    err = np.linalg.norm(F, axis=-1)
+    err = _row_norm(F)
     if "applied_step" not in state:
         state["applied_step"] = np.zeros((K, n))
     lam, base, returning = state["damping"], state["base_error"], state["returning"]
@@ -443,7 +560,7 @@ def lm_step(J: np.ndarray, F: np.ndarray, state: dict, options: dict
     h[worse] = -state["applied_step"][worse]
     base[~worse] = err[~worse]
     returning[:] = worse
-    singular |= ~np.all(np.isfinite(h), axis=-1)
+    singular |= ~_rows_finite(h)
     h[singular] = 0.0
     state["applied_step"] = h.copy()
     return h, singular

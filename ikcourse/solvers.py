@@ -55,6 +55,7 @@ from ikcourse import seeding as _seeding
 from ikcourse._validate import as_float_array, choice, positive_float, positive_int
 from ikcourse.arm import wrap_angle
 from ikcourse.methods import METHODS, Method, newton_step, register_method
+from ikcourse.methods import _row_norm, _rows_finite
 from ikcourse.protocol import require_arm
 from ikcourse.tolerances import LIMIT_SLACK, ROUNDING, SINGULAR_RCOND, STALL_STEP
 from ikcourse.workspace import Reachability
@@ -246,56 +247,89 @@ def _iterate(arm: Any, tgt: np.ndarray, q: np.ndarray, task: str, rule: Method, 
              tol: float, max_iter: int, record: bool, reason: np.ndarray, done: np.ndarray,
              limits: tuple[np.ndarray, np.ndarray] | None):
     """The iteration for N problems (``q`` (N, n) is updated in place). Returns
-    ``(F, err, iterations, hist_q, hist_e)``; ``reason`` is filled in place."""
+    ``(F, err, iterations, hist_q, hist_e)``; ``reason`` is filled in place.
+
+    Only the active problems are stepped: they are kept packed (``idx`` their rows, ``qa``,
+    ``Fa``, ``ea``, ``ta``, ``sa`` their iterates, residuals, errors, targets and method
+    state, ``Ja`` their Jacobians) and written back to the full arrays when they stop (every
+    iteration when the history is recorded). An arm with the optional hook
+    ``_residual_jacobian(q, target, task)`` gives F and J of the new iterates in one pass."""
     N = q.shape[0]
-    F = np.array(arm.residual(q, tgt, task), dtype=float)   # (N, m), kept up to date
-    err = np.linalg.norm(F, axis=-1)
+    fused = getattr(arm, "_residual_jacobian", None)
+    if not callable(fused):
+        fused = None
+    if fused is not None and N:
+        F, J0 = fused(q, tgt, task)
+    else:
+        F, J0 = np.array(arm.residual(q, tgt, task), dtype=float), None   # (N, m)
+    err = _row_norm(F)
     iterations = np.zeros(N, dtype=int)
     state = rule.init_state(N, opts) if rule.init_state is not None else {}
     hist_q = [q.copy()] if record else None
     hist_e = [err.copy()] if record else None
-    active = np.flatnonzero(~done)
+    idx = np.flatnonzero(~done)
+    everyone = idx.size == N
+    # (aliases of the full arrays when every problem is active: neither is changed in place)
+    qa, Fa, ea, ta = (q, F, err, tgt) if everyone else (q[idx], F[idx], err[idx], tgt[idx])
+    sa = {key: val[idx] for key, val in state.items()}
+    Ja = None if J0 is None else (J0 if everyone else J0[idx])
+
+    def leave(rows: np.ndarray, k: int) -> None:
+        """Write the packed problems ``rows`` (a mask) back: they took k steps."""
+        out = idx[rows]
+        q[out], F[out], err[out] = qa[rows], Fa[rows], ea[rows]
+        iterations[out] = k
+
+    k = 0
     for k in range(max_iter + 1):
-        if active.size == 0:
+        if idx.size == 0:
             break
-        conv = err[active] <= tol
+        conv = ea <= tol
         if conv.any():
-            reason[active[conv]] = "converged"
-            active = active[~conv]
-        if k == max_iter or active.size == 0:
+            reason[idx[conv]] = "converged"
+            leave(conv, k)
+            keep = ~conv
+            idx, qa, Fa, ea, ta = idx[keep], qa[keep], Fa[keep], ea[keep], ta[keep]
+            sa = {key: val[keep] for key, val in sa.items()}
+            if Ja is not None:
+                Ja = Ja[keep]
+        if k == max_iter or idx.size == 0:
             break  # the rest keep reason "max_iter"
-        qa = q[active]
-        J = np.asarray(arm.jacobian(qa, task), dtype=float)
-        sub = {key: val[active] for key, val in state.items()}
-        h, singular = rule.step(J, F[active], sub, opts)
-        singular = singular | ~np.all(np.isfinite(h), axis=-1)
-        small = STALL_STEP * (1.0 + np.linalg.norm(qa, axis=-1))
-        tiny = ~singular & (np.linalg.norm(h, axis=-1) <= small)
+        J = np.asarray(arm.jacobian(qa, task), dtype=float) if Ja is None else Ja
+        h, singular = rule.step(J, Fa, sa, opts)
+        singular = singular | ~_rows_finite(h)
+        small = STALL_STEP * (1.0 + _row_norm(qa))
+        tiny = ~singular & (_row_norm(h) <= small)
         if limits is None:
             q_new = qa - h
-            blocked = np.zeros_like(tiny)
+            blocked = None
         else:
             q_new = np.clip(qa - h, limits[0], limits[1])
-            blocked = ~singular & ~tiny & (np.linalg.norm(qa - q_new, axis=-1) <= small)
-            if "applied_step" in sub:
-                sub["applied_step"] = qa - q_new
-        for key, val in sub.items():
-            if key not in state:      # a step may add per-problem arrays on its first call
-                state[key] = np.zeros((N,) + val.shape[1:], dtype=val.dtype)
-            state[key][active] = val
-        reason[active[singular]] = "singular"
-        reason[active[tiny]] = "stalled"
-        reason[active[blocked]] = "limits"
-        go = ~(singular | tiny | blocked)
-        stepped = active[go]
-        q[stepped] = q_new[go]
-        iterations[stepped] += 1
-        F[stepped] = arm.residual(q[stepped], tgt[stepped], task)
-        err[stepped] = np.linalg.norm(F[stepped], axis=-1)
-        active = stepped
+            blocked = ~singular & ~tiny & (_row_norm(qa - q_new) <= small)
+            if "applied_step" in sa:
+                sa["applied_step"] = qa - q_new
+        stop = singular | tiny if blocked is None else singular | tiny | blocked
+        if stop.any():
+            reason[idx[singular]] = "singular"
+            reason[idx[tiny]] = "stalled"
+            if blocked is not None:
+                reason[idx[blocked]] = "limits"
+            leave(stop, k)
+            go = ~stop
+            idx, q_new, ta = idx[go], q_new[go], ta[go]
+            sa = {key: val[go] for key, val in sa.items()}
+        qa = q_new
+        if fused is not None:
+            Fa, Ja = fused(qa, ta, task)
+        else:
+            Fa = np.asarray(arm.residual(qa, ta, task), dtype=float)
+        ea = _row_norm(Fa)
         if record:
+            q[idx], F[idx], err[idx] = qa, Fa, ea
             hist_q.append(q.copy())
             hist_e.append(err.copy())
+    if idx.size:
+        leave(np.ones(idx.size, dtype=bool), k)
     if limits is not None:
         # stopped for another reason with a joint pressed against a finite limit
         lo, hi = limits
