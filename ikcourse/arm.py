@@ -299,22 +299,48 @@ class PlanarArm:
             J[2] = 1.0
         return J
 
-    def _residual_jacobian(self, q: np.ndarray, target: np.ndarray, task: str
-                           ) -> tuple[np.ndarray, np.ndarray]:
+    @property
+    def _residual_jacobian(self):
+        """The solvers' optional hook (see :mod:`ikcourse.protocol`): :meth:`_fused`, or None
+        for a subclass that redefines the kinematics (the solvers then call its own methods).
+        """
+        cls = type(self)
+        if cls is not PlanarArm and any(getattr(cls, name) is not getattr(PlanarArm, name)
+                                        for name in ("residual", "jacobian", "pose", "fk")):
+            return None
+        return self._fused
+
+    def _fused(self, q: np.ndarray, target: np.ndarray, task: str
+               ) -> tuple[np.ndarray, np.ndarray]:
         """``(residual(q, target, task), jacobian(q, task))`` from one pass over the links, for
-        the solvers (an optional hook of :func:`ikcourse.solve`): q (K, n) and target (K, m),
-        float arrays already checked, so nothing is validated here. The same bits (and, for
-        the Jacobian, the same memory layout) as the two public methods."""
-        phi = self._link_angles(q)
-        c, s = np.cos(phi), np.sin(phi)
-        m = TASK_DIM[task]
-        tool = self._tip(phi, extra=m - 2, cs=(c, s))
+        the solvers: q (K, n) and target (K, m), float arrays already checked, so nothing is
+        validated here. The same bits (and memory layout) as the two public methods: the
+        same sums in the same order, the same cos/sin of contiguous link-major angles."""
+        n, K, m = self.n, q.shape[0], TASK_DIM[task]
+        phi = self._link_angles(q)                      # (n, K)
+        cs = np.empty((2, n, K))
+        np.cos(phi, out=cs[0])
+        np.sin(phi, out=cs[1])
+        lc = cs * self._lengths[:, None]                # L_i cos φ_i, L_i sin φ_i
+        tip = lc[:, 0]
+        for i in range(1, n):                           # the tip, from the base outwards
+            tip = tip + lc[:, i]
+        F = np.empty((K, m))
+        np.subtract(tip[0], target[:, 0], out=F[:, 0])
+        np.subtract(tip[1], target[:, 1], out=F[:, 1])
+        if m == 3:                                      # wrap_angle, inlined
+            w = np.remainder((phi[n - 1] - target[:, 2]) + np.pi, 2 * np.pi) - np.pi
+            F[:, 2] = np.where(w == -np.pi, np.pi, w)
+        back = np.empty((2, n, K))                      # Jacobian columns, from the tip inwards
+        back[:, n - 1] = lc[:, n - 1]
+        for i in range(n - 2, -1, -1):
+            np.add(back[:, i + 1], lc[:, i], out=back[:, i])
+        J = np.empty((K, m, n))
+        J[:, 0] = (0.0 - back[1]).T                     # 0.0 - x avoids printing -0.0
+        J[:, 1] = back[0].T
         if m == 3:
-            tool[..., 2] = phi[-1]
-        F = tool - target
-        if m == 3:
-            F[..., 2] = wrap_angle(F[..., 2])
-        return F, np.ascontiguousarray(self._jacobian_links(c, s, m).transpose(2, 0, 1))
+            J[:, 2] = 1.0
+        return F, J
 
     def resolve_task(self, target: ArrayLike, task: Task | None = None) -> str:
         """The task a target asks for: ``task`` if given (checked), else 2 values → position, 3 → pose.

@@ -181,7 +181,8 @@ def newton_step(J: np.ndarray, F: np.ndarray, state: dict, options: dict
         size = _row_norm(h)
         huge = _row_norm(F) <= rcond * np.sqrt(np.einsum("kij,kij->k", J, J)) * size
         singular |= (huge & (size > 0)) | ~_rows_finite(h)
-    h[singular] = 0.0
+    if singular.any():
+        h[singular] = 0.0
     return h, singular
 
 
@@ -416,7 +417,8 @@ def transpose_step(J: np.ndarray, F: np.ndarray, state: dict, options: dict
     with np.errstate(all="ignore"):
         alpha = np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
     h = alpha[:, None] * g
-    h[singular] = 0.0
+    if singular.any():
+        h[singular] = 0.0
     return h, singular
 
 
@@ -454,7 +456,8 @@ def pinv_step(J: np.ndarray, F: np.ndarray, state: dict, options: dict
     h = np.einsum("knm,km->kn", P, F)
     g = np.einsum("kmn,km->kn", J, F)
     singular = _no_descent(J, F, g, GRADIENT_RCOND) | ~np.all(np.isfinite(h), axis=-1)
-    h[singular] = 0.0
+    if singular.any():
+        h[singular] = 0.0
     return h, singular
 
 
@@ -488,7 +491,8 @@ def dls_step(J: np.ndarray, F: np.ndarray, state: dict, options: dict
     h = damped_step(J, F, lam)
     g = np.einsum("kmn,km->kn", J, F)
     singular = _no_descent(J, F, g, rcond) | ~_rows_finite(h)
-    h[singular] = 0.0
+    if singular.any():
+        h[singular] = 0.0
     return h, singular
 
 
@@ -557,11 +561,14 @@ def lm_step(J: np.ndarray, F: np.ndarray, state: dict, options: dict
     h = damped_step(J, F, lam)
     g = np.einsum("kmn,km->kn", J, F)
     singular = _no_descent(J, F, g, rcond) & ~worse
-    h[worse] = -state["applied_step"][worse]
+    back = np.flatnonzero(worse)
+    if back.size:
+        h[back] = -state["applied_step"][back]
     base[~worse] = err[~worse]
     returning[:] = worse
     singular |= ~_rows_finite(h)
-    h[singular] = 0.0
+    if singular.any():
+        h[singular] = 0.0
     state["applied_step"] = h.copy()
     return h, singular
 

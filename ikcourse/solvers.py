@@ -270,14 +270,15 @@ def _iterate(arm: Any, tgt: np.ndarray, q: np.ndarray, task: str, rule: Method, 
     idx = np.flatnonzero(~done)
     everyone = idx.size == N
     # (aliases of the full arrays when every problem is active: neither is changed in place)
-    qa, Fa, ea, ta = (q, F, err, tgt) if everyone else (q[idx], F[idx], err[idx], tgt[idx])
-    sa = {key: val[idx] for key, val in state.items()}
-    Ja = None if J0 is None else (J0 if everyone else J0[idx])
+    qa, Fa, ea, ta = ((q, F, err, tgt) if everyone else
+                      (q.take(idx, 0), F.take(idx, 0), err[idx], tgt.take(idx, 0)))
+    sa = {key: val.take(idx, 0) for key, val in state.items()}
+    Ja = None if J0 is None else (J0 if everyone else J0.take(idx, 0))
 
     def leave(rows: np.ndarray, k: int) -> None:
-        """Write the packed problems ``rows`` (a mask) back: they took k steps."""
+        """Write the packed problems at positions ``rows`` back: they took k steps."""
         out = idx[rows]
-        q[out], F[out], err[out] = qa[rows], Fa[rows], ea[rows]
+        q[out], F[out], err[out] = qa.take(rows, axis=0), Fa.take(rows, axis=0), ea[rows]
         iterations[out] = k
 
     k = 0
@@ -287,12 +288,12 @@ def _iterate(arm: Any, tgt: np.ndarray, q: np.ndarray, task: str, rule: Method, 
         conv = ea <= tol
         if conv.any():
             reason[idx[conv]] = "converged"
-            leave(conv, k)
-            keep = ~conv
-            idx, qa, Fa, ea, ta = idx[keep], qa[keep], Fa[keep], ea[keep], ta[keep]
-            sa = {key: val[keep] for key, val in sa.items()}
+            leave(np.flatnonzero(conv), k)
+            keep = np.flatnonzero(~conv)        # (integer takes: faster than boolean masks)
+            idx, qa, Fa, ea, ta = idx[keep], qa.take(keep, 0), Fa.take(keep, 0), ea[keep], ta.take(keep, 0)
+            sa = {key: val.take(keep, 0) for key, val in sa.items()}
             if Ja is not None:
-                Ja = Ja[keep]
+                Ja = Ja.take(keep, 0)
         if k == max_iter or idx.size == 0:
             break  # the rest keep reason "max_iter"
         J = np.asarray(arm.jacobian(qa, task), dtype=float) if Ja is None else Ja
@@ -314,10 +315,10 @@ def _iterate(arm: Any, tgt: np.ndarray, q: np.ndarray, task: str, rule: Method, 
             reason[idx[tiny]] = "stalled"
             if blocked is not None:
                 reason[idx[blocked]] = "limits"
-            leave(stop, k)
-            go = ~stop
-            idx, q_new, ta = idx[go], q_new[go], ta[go]
-            sa = {key: val[go] for key, val in sa.items()}
+            leave(np.flatnonzero(stop), k)
+            go = np.flatnonzero(~stop)
+            idx, q_new, ta = idx[go], q_new.take(go, 0), ta.take(go, 0)
+            sa = {key: val.take(go, 0) for key, val in sa.items()}
         qa = q_new
         if fused is not None:
             Fa, Ja = fused(qa, ta, task)
@@ -329,7 +330,7 @@ def _iterate(arm: Any, tgt: np.ndarray, q: np.ndarray, task: str, rule: Method, 
             hist_q.append(q.copy())
             hist_e.append(err.copy())
     if idx.size:
-        leave(np.ones(idx.size, dtype=bool), k)
+        leave(np.arange(idx.size), k)
     if limits is not None:
         # stopped for another reason with a joint pressed against a finite limit
         lo, hi = limits
