@@ -457,7 +457,7 @@ def solve(arm: Any, target: ArrayLike, q0: ArrayLike, method: str = "newton",
     p = _screen(arm, target, q0, method, task, tol, max_iter, history, bounds, restarts, seed,
                 closed_form, options)
     reach = _reach(p, reachability)
-    seeds = _seed(p, reach)
+    seeds = _seed(p, reach) if p.limits is not None else None  # None: only when retried
     run = _attempts(p, reach, seeds)
     return _pack(p, run)
 
@@ -603,18 +603,25 @@ class _Seeds:
         return self.ok.sum(axis=-1) if self.ok is not None else np.zeros(N, dtype=int)
 
 
-def _seed(p: _Problem, reach: _Reach) -> _Seeds:
-    """Restart points: the boundary configuration of a boundary target, then the arm's closed form."""
-    N = p.N
+def _seed(p: _Problem, reach: _Reach, rows: np.ndarray | None = None,
+          q_from: np.ndarray | None = None) -> _Seeds:
+    """Restart points: the boundary configuration of a boundary target, then the arm's closed form.
+
+    With ``rows`` (indices), only those problems' seeds, nearest to ``q_from`` first (a
+    problem's seeds do not depend on the rest of the batch): without joint limits the robust
+    mode asks only for the problems it retries (see :func:`_restart`)."""
+    sel = slice(None) if rows is None else rows
+    N = p.N if rows is None else rows.size
+    q_ref = p.q if q_from is None else q_from
     proven = np.zeros(N, dtype=bool)
-    if not (p.restarts > 0 or p.limits is not None) or not (~reach.done).any():
+    if not (p.restarts > 0 or p.limits is not None) or not (~reach.done[sel]).any():
         return _Seeds(None, None, proven)
     parts_q, parts_ok, complete = [], [], False
     if reach.closest_q is not None and p.restarts > 0:
-        parts_q.append(reach.closest_q[:, None, :])
-        parts_ok.append(reach.boundary[:, None])
+        parts_q.append(reach.closest_q[sel][:, None, :])
+        parts_ok.append(reach.boundary[sel][:, None])
     hook = getattr(p.arm, "closed_form", None) if p.closed_form else None
-    form = hook(p.tgt, p.task) if callable(hook) else None
+    form = hook(p.tgt[sel], p.task) if callable(hook) else None
     if form is not None:
         parts_q.append(np.asarray(form[0], dtype=float))
         parts_ok.append(np.asarray(form[1], dtype=bool) & np.all(np.isfinite(form[0]), axis=-1))
@@ -627,8 +634,8 @@ def _seed(p: _Problem, reach: _Reach) -> _Seeds:
         cand_q, inside = _seeding.shift_into_bounds(cand_q, p.limits[0], p.limits[1])
         cand_ok = cand_ok & inside
         if complete:       # closed-form rows come last; the boundary row is one of them too
-            proven = ~reach.done & ~reach.far_unfit & ~cand_ok.any(axis=-1)
-    dist = np.linalg.norm(wrap_angle(cand_q - p.q[:, None, :]), axis=-1)
+            proven = ~reach.done[sel] & ~reach.far_unfit[sel] & ~cand_ok.any(axis=-1)
+    dist = np.linalg.norm(wrap_angle(cand_q - q_ref[:, None, :]), axis=-1)
     order = np.argsort(np.where(cand_ok, dist, np.inf), axis=-1, kind="stable")
     return _Seeds(np.take_along_axis(cand_q, order[..., None], axis=1),
                   np.take_along_axis(cand_ok, order, axis=1), proven)
@@ -648,36 +655,51 @@ class _Run:
     he: np.ndarray | None
 
 
-def _attempts(p: _Problem, reach: _Reach, seeds: _Seeds) -> _Run:
-    """The first attempt from q0, then the restarts of the robust mode; the final reasons."""
+def _attempts(p: _Problem, reach: _Reach, seeds: _Seeds | None) -> _Run:
+    """The first attempt from q0, then the restarts of the robust mode; the final reasons.
+    ``seeds`` None: made by :func:`_restart` for the problems it retries (no limits)."""
     reason = reach.reason
+    q_start = p.q.copy() if seeds is None and p.restarts > 0 else None
     F, err, iterations, hq, he = _iterate(p.arm, p.tgt, p.q, p.task, p.rule, p.opts, p.tol,
                                           p.max_iter, p.record, reason, reach.done.copy(), p.limits)
     run = _Run(F, err, iterations, np.ones(p.N, dtype=int), iterations.copy(), reason,
                np.stack(hq) if p.record else None, np.stack(he) if p.record else None)
     if p.restarts > 0:
-        _restart(p, reach, seeds, run)
-    reason[seeds.proven & (reason != "converged")] = "limits"
+        _restart(p, reach, seeds, run, q_start)
+    if seeds is not None:
+        reason[seeds.proven & (reason != "converged")] = "limits"
     reason[reach.far_unfit] = "unreachable"
     _border_fallback(p, reach, run)
     return run
 
 
-def _restart(p: _Problem, reach: _Reach, seeds: _Seeds, run: _Run) -> None:
-    """Retry failed problems from the seeds, then from seeded random starts (in place)."""
+def _restart(p: _Problem, reach: _Reach, seeds: _Seeds | None, run: _Run,
+             q_start: np.ndarray | None = None) -> None:
+    """Retry failed problems from the seeds, then from seeded random starts (in place).
+
+    ``seeds`` None: the seeds are made here, at the first retry, for the problems retried
+    then (``q_start`` the starts they are ordered by); later retries are among them."""
     starts = _seeding.random_starts(p.n, p.restarts, p.seed, p.limits)
-    n_cand = seeds.count(p.N)
+    base = None                       # the rows the seeds belong to (None: every row)
     for r in range(1, p.restarts + 1):
-        retry = np.flatnonzero(np.isin(run.reason, RETRY_REASONS) & ~seeds.proven & ~reach.far_unfit)
+        retry = np.flatnonzero(np.isin(run.reason, RETRY_REASONS) & ~reach.far_unfit)
+        if seeds is None:
+            seeds = _seed(p, reach, retry, q_start[retry])
+            base, n_cand = retry, seeds.count(retry.size)
+        elif r == 1:
+            n_cand = seeds.count(p.N)
+        at = retry if base is None else np.searchsorted(base, retry)
+        retry = retry[~seeds.proven[at]]
+        at = at[~seeds.proven[at]]
         if retry.size == 0:
             break
         q_r = np.empty((retry.size, p.n))
-        use_cand = n_cand[retry] >= r
+        use_cand = n_cand[at] >= r
         if use_cand.any():
-            q_r[use_cand] = seeds.q[retry[use_cand], r - 1]
+            q_r[use_cand] = seeds.q[at[use_cand], r - 1]
         rand = ~use_cand
         if rand.any():
-            q_r[rand] = starts[(r - 1 - n_cand[retry[rand]])]
+            q_r[rand] = starts[(r - 1 - n_cand[at[rand]])]
         reason_r = np.full(retry.size, "max_iter", dtype="<U11")
         F_r, err_r, it_r, hq_r, he_r = _iterate(
             p.arm, p.tgt[retry], q_r, p.task, p.rule, p.opts, p.tol, p.max_iter, p.record,
