@@ -302,9 +302,10 @@ def damping_value(value: object, name: str = "damping") -> float:
     return lam
 
 
-def _no_descent(J: np.ndarray, F: np.ndarray, g: np.ndarray, rcond: float) -> np.ndarray:
-    """Mask (K,) of problems whose gradient g = JᵀF vanishes while F does not."""
-    fn = _row_norm(F)
+def _no_descent(J: np.ndarray, F: np.ndarray, g: np.ndarray, rcond: float,
+                fn: np.ndarray | None = None) -> np.ndarray:
+    """Mask (K,) of problems whose gradient g = JᵀF vanishes while F does not (``fn``: ‖F‖)."""
+    fn = _row_norm(F) if fn is None else fn
     return (_row_norm(g) <= rcond * np.sqrt(np.einsum("kij,kij->k", J, J)) * fn) & (fn > 0)
 
 
@@ -339,7 +340,10 @@ def damped_step(J: np.ndarray, F: np.ndarray, damping: np.ndarray | float) -> np
     True
     """
     K, m, n = J.shape
-    lam = np.array(np.broadcast_to(np.asarray(damping, dtype=float), (K,)))
+    if isinstance(damping, np.ndarray) and damping.shape == (K,) and damping.dtype == float:
+        lam = damping                         # (only read)
+    else:
+        lam = np.array(np.broadcast_to(np.asarray(damping, dtype=float), (K,)))
     h = _damped_solve(J, F, lam)
     bad = ~_rows_finite(h)
     if bad.any():
@@ -560,7 +564,7 @@ def lm_step(J: np.ndarray, F: np.ndarray, state: dict, options: dict
     lam[better] = np.maximum(lam[better] / down, LM_MIN_DAMPING)
     h = damped_step(J, F, lam)
     g = np.einsum("kmn,km->kn", J, F)
-    singular = _no_descent(J, F, g, rcond) & ~worse
+    singular = _no_descent(J, F, g, rcond, err) & ~worse
     back = np.flatnonzero(worse)
     if back.size:
         h[back] = -state["applied_step"][back]

@@ -28,6 +28,10 @@ Optional hooks (asked with ``getattr``; an arm without them is still solved, by 
                                 target (``ok`` False where one does not exist; never raises),
                                 ``complete`` True when they are *all* the solutions (modulo 2π),
                                 or None when the arm has no closed form for the task.
+``_residual_jacobian``          (internal, for speed) None, or a callable ``(q (K, n), target (K, m),
+                                task) -> (F, J)`` giving exactly what ``residual`` and ``jacobian``
+                                give, from one pass: :func:`~ikcourse.solvers.solve` then calls it
+                                once per iteration instead of the two (``PlanarArm`` has it).
 
 Examples
 --------

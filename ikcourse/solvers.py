@@ -300,19 +300,20 @@ def _iterate(arm: Any, tgt: np.ndarray, q: np.ndarray, task: str, rule: Method, 
         h, singular = rule.step(J, Fa, sa, opts)
         singular = singular | ~_rows_finite(h)
         small = STALL_STEP * (1.0 + _row_norm(qa))
-        tiny = ~singular & (_row_norm(h) <= small)
+        short = _row_norm(h) <= small            # "tiny" unless singular
         if limits is None:
             q_new = qa - h
+            stop = singular | short
             blocked = None
         else:
             q_new = np.clip(qa - h, limits[0], limits[1])
-            blocked = ~singular & ~tiny & (_row_norm(qa - q_new) <= small)
+            blocked = ~singular & ~short & (_row_norm(qa - q_new) <= small)
             if "applied_step" in sa:
                 sa["applied_step"] = qa - q_new
-        stop = singular | tiny if blocked is None else singular | tiny | blocked
+            stop = singular | short | blocked
         if stop.any():
             reason[idx[singular]] = "singular"
-            reason[idx[tiny]] = "stalled"
+            reason[idx[~singular & short]] = "stalled"
             if blocked is not None:
                 reason[idx[blocked]] = "limits"
             leave(np.flatnonzero(stop), k)
