@@ -12,8 +12,9 @@ uses 10x smaller samples and does not check the 100 % claim).
   the four tasks of the course's claim (2-link position, 3-link pose, 3-link position,
   7-link position), with and without closed-form seeds: success rate, attempts needed,
   µs per target. The script exits with status 1 if any is below 100.000 %.
-* roboticstoolbox-python (``ik_LM``/``ik_NR``, C++): not a course dependency and not installed
-  here, so the comparison is skipped and the script says so.
+* roboticstoolbox-python (``ik_LM``, C++): not a course dependency; the comparison is
+  ``benchmarks/bench_rtb.py``, run in its own venv (``python3 benchmarks/bench_rtb.py --setup``
+  once, then ``python3 benchmarks/bench_rtb.py``). This script only says so.
 
 Figures are medians measured in this one run; absolute times vary between machines and runs
 (these machines are shared), ratios much less.
@@ -100,12 +101,11 @@ def robust_table() -> bool:
 
 
 def rtb_comparison() -> None:
-    if importlib.util.find_spec("roboticstoolbox") is None:
-        print("\nroboticstoolbox-python is not installed: RTB comparison skipped "
-              "(it is not a course dependency).")
-        return
-    print("\nroboticstoolbox-python is installed, but this script does not drive it yet: "
-          "comparison skipped.")
+    state = ("installed here" if importlib.util.find_spec("roboticstoolbox") is not None
+             else "not a course dependency")
+    print(f"\nroboticstoolbox-python ({state}): the comparison with its C++ ik_LM is "
+          "benchmarks/bench_rtb.py (own venv: python3 benchmarks/bench_rtb.py --setup, then "
+          "python3 benchmarks/bench_rtb.py).")
 
 
 def main() -> int:
