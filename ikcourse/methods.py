@@ -358,10 +358,15 @@ def damped_step(J: np.ndarray, F: np.ndarray, damping: np.ndarray | float) -> np
 def _damped_solve(J: np.ndarray, F: np.ndarray, lam: np.ndarray) -> np.ndarray:
     """The damped solve for K problems; NaN rows where a matrix is singular (never raises)."""
     K, m, n = J.shape
-    lam2 = (lam ** 2)[:, None, None]
+    lam2 = lam ** 2
     Jt = np.swapaxes(J, -1, -2)
     with np.errstate(all="ignore"):
-        A = J @ Jt + lam2 * np.eye(m) if m <= n else Jt @ J + lam2 * np.eye(n)
+        # J Jᵀ + λ² I (or Jᵀ J + λ² I): λ² added on the diagonal, 0.0 elsewhere (as the sum
+        # with λ² · np.eye would: the same bits, without forming that K x s x s array)
+        A = J @ Jt if m <= n else Jt @ J
+        A += 0.0
+        for i in range(min(m, n)):
+            A[:, i, i] += lam2
         rhs = F[..., None] if m <= n else Jt @ F[..., None]
         if 0 < min(m, n) <= _SMALL and K >= _SMALL_BATCH:
             # LAPACK's arithmetic element by element (the same bits); not finite where singular
