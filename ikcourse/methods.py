@@ -165,7 +165,7 @@ def newton_step(J: np.ndarray, F: np.ndarray, state: dict, options: dict
     singular = np.zeros(F.shape[0], dtype=bool)
     h = np.zeros(F.shape)
     with np.errstate(all="ignore"):
-        if 0 < F.shape[-1] <= _SMALL and F.shape[0] >= _SMALL_BATCH:
+        if 0 < F.shape[-1] <= _SMALL and F.shape[0] >= _SMALL_BATCH[F.shape[-1]]:
             # LAPACK's arithmetic element by element (the same bits); an exactly singular
             # system gives a step that is not finite, flagged below
             h = _lu_solve_small(J, F)
@@ -211,11 +211,11 @@ def _rows_finite(x: np.ndarray) -> np.ndarray:
     return ok
 
 
-#: Largest system that :func:`_lu_solve_small` solves element by element, and the number of
-#: systems from which that is faster than one LAPACK call per system (below it, LAPACK: the
-#: same bits either way, so the choice never changes a result).
+#: Largest system that :func:`_lu_solve_small` solves element by element, and, per size, the
+#: number of systems from which that is faster than one LAPACK call per system (measured on
+#: 2 cores; below it, LAPACK: the same bits either way, so the choice never changes a result).
 _SMALL = 3
-_SMALL_BATCH = 96
+_SMALL_BATCH = {1: 64, 2: 64, 3: 320}
 
 
 def _lu_solve_small(A: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -368,7 +368,7 @@ def _damped_solve(J: np.ndarray, F: np.ndarray, lam: np.ndarray) -> np.ndarray:
         for i in range(min(m, n)):
             A[:, i, i] += lam2
         rhs = F[..., None] if m <= n else Jt @ F[..., None]
-        if 0 < min(m, n) <= _SMALL and K >= _SMALL_BATCH:
+        if 0 < min(m, n) <= _SMALL and K >= _SMALL_BATCH[min(m, n)]:
             # LAPACK's arithmetic element by element (the same bits); not finite where singular
             y = _lu_solve_small(A, rhs[..., 0])
             if m > n:
