@@ -359,3 +359,50 @@ def test_messages_of_the_new_reasons_and_methods():
     res = solve(ARM2, [2.0, 0.0], [0.0, 0.0], method="dls")
     assert res.reason == "singular" and "JᵀF = 0" in res.message and "no dls step" in res.message
     assert "Newton" in solve(ARM2, [2.0, 0.0], [0.0, 0.0]).message
+
+
+# ---------------------------------------------------------------------------- the fast paths
+def _lapack_is_openblas() -> bool:
+    return "openblas" in np.show_config(mode="dicts")["Build Dependencies"]["lapack"]["name"].lower()
+
+
+@pytest.mark.parametrize("size", [1, 2, 3])
+def test_small_lu_is_lapacks_arithmetic(size):
+    """The element-by-element LU of 2 x 2 / 3 x 3 batches gives np.linalg.solve's bits (with
+    numpy's OpenBLAS; to rounding elsewhere), ties and exactly singular systems included."""
+    from ikcourse.methods import _lu_solve_small
+    rng = np.random.default_rng(size)
+    K = 4000
+    A = np.concatenate([rng.normal(size=(K, size, size)),
+                        rng.integers(-2, 3, size=(K, size, size)).astype(float),   # ties, zeros
+                        LECTURE_ARM.jacobian(rng.uniform(-4, 4, (K, 3)), "pose")[:, :size, :size]])
+    b = rng.normal(size=(A.shape[0], size))
+    with np.errstate(all="ignore"):
+        x = _lu_solve_small(A, b)
+    singular = np.linalg.det(A) == 0
+    assert singular.any() and not np.isfinite(x[singular]).all(axis=-1).any()
+    ref = np.linalg.solve(A[~singular], b[~singular][..., None])[..., 0]
+    if _lapack_is_openblas():
+        assert np.array_equal(x[~singular], ref)
+    else:
+        np.testing.assert_allclose(x[~singular], ref, rtol=1e-9, atol=1e-12)
+
+
+def test_fused_kinematics_are_the_public_ones_bit_for_bit():
+    rng = np.random.default_rng(4)
+    for arm in (ARM2, LECTURE_ARM, PlanarArm([1.0, 0.9, 0.8, 0.7, 0.6, 0.5, 0.4])):
+        q = rng.uniform(-7, 7, (300, arm.n))
+        for task in ("position", "pose"):
+            target = rng.uniform(-3, 3, (300, arm.task_dim(task)))
+            F, J = arm._residual_jacobian(q, target, task)
+            assert np.array_equal(F, arm.residual(q, target, task))
+            assert np.array_equal(J, arm.jacobian(q, task)) and J.flags.c_contiguous
+
+    class Offset(PlanarArm):           # a subclass with its own kinematics is asked for them
+        def residual(self, q, target, task=None):
+            return super().residual(q, target, task) + 0.5
+
+    assert Offset([1.0, 1.0])._residual_jacobian is None
+    res = solve(Offset([1.0, 1.0]), [1.0, 1.0], [0.3, 1.2])      # its residual, not PlanarArm's
+    assert res.success
+    np.testing.assert_allclose(PlanarArm([1.0, 1.0]).fk(res.q), [0.5, 0.5], atol=1e-12)
