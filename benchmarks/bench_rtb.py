@@ -35,7 +35,9 @@ What is measured
   with success ≥ RTB's, robust ≤ 0.3× at 100 %.
 
 Figures are medians of this one run on a shared machine: absolute times vary between runs,
-ratios much less. ``--quick`` uses 500 targets and 3 rounds.
+ratios much less. ``--quick`` uses 500 targets and 3 rounds, ``--targets N`` N targets (the
+batched solvers pay a fixed cost per iteration, RTB a cost per target: their ratio falls as
+N grows, so compare at the same N; the issue's figures are for 2000).
 """
 
 from __future__ import annotations
@@ -52,6 +54,8 @@ REQUIREMENTS = ROOT / "benchmarks" / "requirements-rtb.txt"
 
 QUICK = "--quick" in sys.argv
 N = 500 if QUICK else 2_000
+if "--targets" in sys.argv:          # more targets: the batched solvers' fixed costs weigh less
+    N = int(sys.argv[sys.argv.index("--targets") + 1])
 REPEATS = 3 if QUICK else 7
 TOL = 1e-10
 LENGTHS = (2.0, 1.0, 1.0)
