@@ -21,6 +21,15 @@ settings.register_profile("ikcourse", derandomize=True, max_examples=100, deadli
 settings.load_profile("ikcourse")
 
 
+def pytest_configure(config):
+    """With ``--nbval`` (pyproject's addopts), each notebook is executed once per run and nbval's
+    strict comparison reads that execution (tools/nbonce.py), as do the freshness check and the
+    solutions tests."""
+    if config.getoption("nbval", False) and not config.getoption("nbval_lax", False):
+        import nbonce
+        nbonce.install(config)
+
+
 #: test files that build or read the static decks in build/slides/: one xdist worker runs them
 DECK_FILES = {"test_slides.py", "test_browser.py", "test_pdf.py"}
 

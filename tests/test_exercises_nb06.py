@@ -67,7 +67,8 @@ def test_convergence_order_recognises_unusable_errors():
     e = nb06.lecture_errors()
     assert e[-1] <= nb06.rounding_floor() < e[-2]        # only the last error is at the floor
     last_three = np.log(e[6] / e[5]) / np.log(e[5] / e[4])
-    assert 0.4 < last_three < 0.65                       # looks like 1/p, but is not
+    # looks like 1/p, but is not; where e6 rounds to exactly 0 (machines differ in the last bits) it is inf
+    assert 0.4 < last_three < 0.65 or last_three == np.inf
     floor = nb06.check_convergence_order(last_three)
     assert floor.status == "incorrect" and "rounding floor" in floor.message and "1/p" not in floor.message
     assert "e2, e3, e4" in floor.message

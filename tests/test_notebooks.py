@@ -16,6 +16,7 @@ from pathlib import Path
 import nbformat
 import pytest
 
+import nbonce
 import nbtools
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -102,9 +103,23 @@ def test_sharp_figures_records_unlabelled_axes():
     assert plotting.UNLABELLED_KEY == nbtools.UNLABELLED_KEY
 
 
+def _nbval_once(tmp_path, *notebooks):
+    """pytest --nbval (strict) over ``notebooks`` in a child process, with the executions of this run."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), str(ROOT / "tools")])}
+    return subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-o", "addopts=", "-p", "nbonce",
+         "--nbval", *map(str, notebooks)],
+        cwd=tmp_path, capture_output=True, text=True, env=env, timeout=600)
+
+
 def test_nbval_catches_an_edited_stored_number(tmp_path):
+    """The check this suite runs (nbval's comparison over the run's one execution) fails on an edit.
+
+    The copies have notebook 01's code, so they read notebook 01's execution in this run.
+    """
     nb = nbformat.read(FIRST, as_version=4)
-    good = _copy(tmp_path, nb, "good.ipynb")
+    (tmp_path / "good").mkdir(), (tmp_path / "edited").mkdir()
+    good = _copy(tmp_path, nb, f"good/{FIRST.name}")
     for cell in nb.cells:
         outs = [o for o in cell.get("outputs", []) if o.output_type == "stream" and "3.5981" in o.text]
         if outs:
@@ -112,22 +127,40 @@ def test_nbval_catches_an_edited_stored_number(tmp_path):
             break
     else:
         pytest.fail("notebook 01 no longer prints the lecture's y = 3.5981")
-    bad = _copy(tmp_path, nb, "edited.ipynb")
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    proc = subprocess.run(
-        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-o", "addopts=",
-         "--nbval", "--nbval-current-env", str(good), str(bad)],
-        cwd=tmp_path, capture_output=True, text=True, env=env, timeout=600)
+    bad = _copy(tmp_path, nb, f"edited/{FIRST.name}")
+    proc = _nbval_once(tmp_path, good, bad)
     summary = proc.stdout.strip().splitlines()[-1]
     assert proc.returncode == 1, proc.stdout[-3000:]
     assert re.search(r"\b1 failed\b", summary), summary        # only the edited copy fails
-    assert "edited.ipynb" in proc.stdout and "3.5982" in proc.stdout
+    assert f"FAILED edited/{FIRST.name}" in proc.stdout and "3.5982" in proc.stdout
+    n_code = sum(c.cell_type == "code" for c in nb.cells)
+    assert re.search(rf"\b{2 * n_code - 1} passed\b", summary), summary
+
+
+def test_nbval_once_fails_a_cell_that_raises_and_executes_once(tmp_path):
+    nb = nbformat.v4.new_notebook(cells=[
+        nbformat.v4.new_code_cell("import os\nprint(os.getpid())"), nbformat.v4.new_code_cell("1 / 0"),
+        nbformat.v4.new_code_cell("1 / 0", metadata={"tags": ["raises-exception"]})])
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    path = _copy(tmp_path, nb, "raises.ipynb")
+    first = nbonce.executed_path(path)
+    nb = nbformat.read(first, as_version=4)           # stored = executed (the kernel's pid included)
+    nbformat.write(nb, path)
+    assert nbonce.executed_path(path) == first                  # same code: not executed again
+    proc = _nbval_once(tmp_path, path)
+    summary = proc.stdout.strip().splitlines()[-1]
+    assert re.search(r"\b1 failed\b", summary) and re.search(r"\b2 passed\b", summary), proc.stdout[-3000:]
+    assert "ZeroDivisionError" in proc.stdout and "Cell 1" in proc.stdout
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
-def test_stored_outputs_are_a_fresh_execution(path, tmp_path):
-    """Byte-identical after re-execution: outputs (images included) come from running, not editing."""
-    out = nbtools.execute(path, output=tmp_path / path.name)
+def test_stored_outputs_are_a_fresh_execution(path):
+    """Byte-identical after re-execution: outputs (images included) come from running, not editing.
+
+    The execution is this run's one execution of the notebook (tools/nbonce.py), which nbval's
+    strict comparison of the same run also reads.
+    """
+    out = nbonce.executed_path(path)
     stored, fresh = json.loads(path.read_text()), json.loads(out.read_text())
     for i, (a, b) in enumerate(zip(stored["cells"], fresh["cells"])):
         assert a == b, f"cell {i} differs from a fresh execution: run python tools/nbtools.py execute {path.name}"

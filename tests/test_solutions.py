@@ -15,19 +15,13 @@ import nbformat
 import pytest
 from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook, new_output
 
+import nbonce
 import nbtools
 import solutions
 
 ROOT = nbtools.ROOT
 NOTEBOOKS = nbtools.notebook_paths()
 pytestmark = pytest.mark.once      # executes every solutions copy: main pass only
-
-
-@pytest.fixture(scope="module")
-def solution_dir(tmp_path_factory):
-    out = tmp_path_factory.mktemp("solutions")
-    solutions.build(NOTEBOOKS, out)
-    return out
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
@@ -39,10 +33,12 @@ def test_student_copy_says_not_attempted(path):
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
-def test_solutions_copy_passes_every_check(path, solution_dir):
+def test_solutions_copy_passes_every_check(path):
+    """The solutions copy, executed once in this run (tools/nbonce.py), passes hygiene and every check."""
     student = nbformat.read(path, as_version=4)
-    sol = nbformat.read(solution_dir / path.name, as_version=4)
-    assert nbtools.hygiene_problems(solution_dir / path.name) == []
+    executed = nbonce.executed_solutions_path(path)
+    sol = nbformat.read(executed, as_version=4)
+    assert nbtools.hygiene_problems(executed) == []
     results = solutions.exercise_verdicts(sol)
     assert len(results) == sum(map(solutions.is_exercise, student.cells))
     for cell, status, line in results:
@@ -58,16 +54,20 @@ def test_solutions_copy_passes_every_check(path, solution_dir):
             assert b.source == a.source, f"cell {i} differs"
 
 
-def test_nbval_strict_runs_the_solutions_copies(solution_dir):
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    proc = subprocess.run(
-        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-o", "addopts=", "--nbval",
-         "--nbval-current-env", "--nbval-sanitize-with", str(ROOT / "tools" / "nbval_sanitize.cfg"),
-         *sorted(str(p) for p in solution_dir.glob("*.ipynb"))],
-        cwd=solution_dir, capture_output=True, text=True, env=env, timeout=900)
-    assert proc.returncode == 0, proc.stdout[-3000:]
-    n_code = sum(c.cell_type == "code" for p in NOTEBOOKS for c in nbformat.read(p, as_version=4).cells)
-    assert re.search(rf"\b{n_code} passed\b", proc.stdout), proc.stdout[-500:]
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_solutions_copy_reproduces_the_student_copy_up_to_the_exercises(path):
+    """Up to its first exercise a solutions copy runs the student copy's code, so its one execution
+    must give the student copy's stored outputs exactly (byte for byte, images and widgets included):
+    the strict comparison of the shared part. From the first exercise on, the verdicts differ
+    (test_solutions_copy_passes_every_check)."""
+    student = nbformat.read(path, as_version=4)
+    sol = nbformat.read(nbonce.executed_solutions_path(path), as_version=4)
+    first = next(i for i, c in enumerate(student.cells) if solutions.is_exercise(c))
+    assert first > 0
+    for i in range(first):
+        a, b = student.cells[i], sol.cells[i]
+        if a.cell_type == "code":
+            assert (b.execution_count, b.outputs) == (a.execution_count, a.outputs), f"cell {i} differs"
 
 
 def _nb(*cells):

@@ -397,10 +397,23 @@ def lab(python: Path, root_dir: Path, notebook: str, args: list[str]) -> int:
 
 
 # ---------------------------------------------------------------------------- commands
+def use_reproducible_env(python: Path) -> None:
+    """Give the test processes (and the kernels they start) the floating-point settings that
+    the stored outputs are made with (``nbtools.reproducible_env``: the same numpy SIMD level
+    and OpenBLAS kernels on every x86-64 machine); asked of the venv's numpy."""
+    code = "import json, nbtools; print(json.dumps(nbtools.reproducible_env()))"
+    proc = subprocess.run([str(python), "-c", code], cwd=TOOLS, capture_output=True, text=True)
+    if proc.returncode == 0:
+        os.environ.update(json.loads(proc.stdout))
+
+
 def command_test(args: list[str]) -> int:
     if os.environ.get(SECOND_PASS_ENV):   # run by start_second_python_pass: no servers, no browsers
-        return run([setup(), "-m", "pytest", *args], cwd=ROOT)
+        python = setup()
+        use_reproducible_env(python)
+        return run([python, "-m", "pytest", *args], cwd=ROOT)
     python = setup(with_tests=True)
+    use_reproducible_env(python)
     ensure_chromium()
     ensure_node_tools()
     if args:                                  # a developer's selection: the main pass only

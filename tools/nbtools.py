@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import re
 import sys
 import uuid
@@ -75,20 +76,50 @@ def _stable_widget_ids(nb, seed: str) -> str:
     return json.dumps(json.loads(text), indent=1, sort_keys=True, ensure_ascii=False) + "\n"
 
 
-def execute(path: Path, output: Path | None = None, timeout: int = 600) -> Path:
+def reproducible_env() -> dict[str, str]:
+    """Environment for kernels whose outputs are stored: the same floating-point code paths on
+    every x86-64 machine with AVX2 (where the course's stored outputs are made and checked).
+
+    numpy picks SIMD loops by CPU (AVX-512 machines take other paths for sums and
+    transcendental functions than AVX2 ones) and OpenBLAS picks kernels by CPU; either changes
+    the last bits of results, and iterations that start near a singularity or a basin boundary
+    amplify them into different counts (a success rate of 95.35 % against 95.40 %). Kernels
+    that execute notebooks for storing or checking therefore use numpy's AVX2 level at most,
+    OpenBLAS's Haswell kernels and one BLAS thread. Students' kernels are not affected.
+    """
+    import platform
+    env = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+    if platform.machine().lower() in ("x86_64", "amd64"):
+        from numpy._core._multiarray_umath import __cpu_features__
+        if __cpu_features__.get("AVX2") and __cpu_features__.get("FMA3"):
+            env["NPY_DISABLE_CPU_FEATURES"] = "X86_V4 AVX512_ICL AVX512_SPR"
+            env["OPENBLAS_CORETYPE"] = "Haswell"
+    return env
+
+
+def execute(path: Path, output: Path | None = None, timeout: int = 600, allow_errors: bool = False) -> Path:
     """Execute ``path`` top to bottom in a fresh kernel and write it (in place by default)."""
+    nb = nbformat.read(path, as_version=4)
+    return execute_node(nb, path.name, path.parent, output or path, timeout, allow_errors)
+
+
+def execute_node(nb, name: str, cwd: Path, output: Path, timeout: int = 600,
+                 allow_errors: bool = False) -> Path:
+    """Execute notebook ``nb`` (called ``name``) with the kernel in ``cwd``; write it to ``output``.
+
+    ``allow_errors``: a cell that raises stores its error and execution goes on (what a test
+    that reports each cell wants); otherwise nbclient stops at the first error and raises.
+    """
     from nbclient import NotebookClient
 
-    nb = nbformat.read(path, as_version=4)
     client = NotebookClient(nb, timeout=timeout, kernel_name="python3", store_widget_state=True, record_timing=False,
-                            resources={"metadata": {"path": str(path.parent)}})
-    client.execute()
+                            allow_errors=allow_errors, resources={"metadata": {"path": str(cwd)}})
+    client.execute(env={**os.environ, **reproducible_env()})
     coalesce_streams(nb)
     normalise_metadata(nb)
     if not _has_widgets(nb):
         nb.metadata.pop("widgets", None)
-    output = output or path
-    output.write_text(_stable_widget_ids(nb, path.stem), encoding="utf-8")
+    output.write_text(_stable_widget_ids(nb, Path(name).stem), encoding="utf-8")
     return output
 
 

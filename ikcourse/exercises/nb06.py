@@ -128,9 +128,16 @@ def order_estimates(errors) -> np.ndarray:
     --------
     >>> order_estimates([1e-1, 1e-2, 1e-4, 1e-8]).round(3).tolist()
     [2.0, 2.0]
+
+    An error of exactly 0 (the rounding floor hit exactly) gives ``nan`` or ``±inf`` for the
+    triples that contain it, without a warning: there is no order to estimate there.
+
+    >>> order_estimates([1e-1, 1e-2, 1e-4, 0.0]).round(3).tolist()
+    [2.0, inf]
     """
     e = np.asarray(errors, dtype=float)
-    return np.log(e[2:] / e[1:-1]) / np.log(e[1:-1] / e[:-2])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.log(e[2:] / e[1:-1]) / np.log(e[1:-1] / e[:-2])
 
 
 def check_convergence_order(p) -> CheckResult:
@@ -146,7 +153,7 @@ def check_convergence_order(p) -> CheckResult:
     >>> check_convergence_order(np.log(e[4] / e[3]) / np.log(e[3] / e[2])).correct
     True
     >>> print(check_convergence_order(np.log(e[6] / e[5]) / np.log(e[5] / e[4])).message)  # doctest: +ELLIPSIS
-    that estimate uses e6 = 7.7e-16, which is at the rounding floor ...
+    that estimate uses e6 = ..., which is at the rounding floor ...
     """
     e = lecture_errors()
     floor = rounding_floor()
@@ -161,12 +168,15 @@ def check_convergence_order(p) -> CheckResult:
     def names(t):
         return ", ".join(f"e{j}" for j in t)
 
+    def same(value, estimate):     # an error exactly 0 at the floor makes the estimate ±inf or nan
+        if np.isfinite(estimate):
+            return abs(value - estimate) <= 0.005
+        return value == estimate or (np.isnan(value) and np.isnan(estimate))
+
     def checker(a):
         value = float(a)
-        if not np.isfinite(value):
-            return False, "give a finite number."
         for k in range(len(triples)):     # a value computed from an unusable triple
-            if (at_floor[k] or uphill[k]) and abs(value - estimates[k]) <= 0.005:
+            if (at_floor[k] or uphill[k]) and same(value, estimates[k]):
                 if at_floor[k]:
                     j = max(j for j in triples[k] if e[j] <= floor)
                     return False, (f"that estimate uses e{j} = {e[j]:.1e}, which is at the rounding floor "
@@ -176,6 +186,8 @@ def check_convergence_order(p) -> CheckResult:
                 return False, ("that estimate uses the first step, which went uphill (e1 > e0): "
                                "the asymptotic law e_{k+1} ≈ C e_k^p only holds near the root. "
                                f"Use {names(triples[recommended])}.")
+        if not np.isfinite(value):
+            return False, "give a finite number."
         if abs(value - 2.0) <= 0.25:
             return True, (f"Quadratic: p ≈ 2 (from {names(triples[recommended])} the estimate is {measured:.2f}); "
                           "the number of correct digits doubles each step.")
