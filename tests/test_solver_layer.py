@@ -194,8 +194,9 @@ def test_millimetres_behave_like_metres():
             assert np.array_equal(m.success, mm.success)
             assert (m.iterations == mm.iterations).mean() > 0.95   # rounding rarely moves a step
             same = m.success & (m.iterations == mm.iterations)
-            if task == "pose":                       # square: the root is isolated
-                np.testing.assert_allclose(mm.q[same], m.q[same], atol=1e-6)
+            if task == "pose":       # square: the root is isolated (up to whole turns of a joint)
+                turns = np.angle(np.exp(1j * (mm.q[same] - m.q[same])))
+                np.testing.assert_allclose(turns, 0.0, atol=1e-6)
     # the reach test and the robust mode are scale-free too
     for s in (1e-3, 1.0, 1e3):
         a = PlanarArm(s * np.array([1.0] * 6 + [3.0]))

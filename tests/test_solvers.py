@@ -101,11 +101,16 @@ def test_singular_start_is_reported_not_raised():
 
 
 def test_stalled_when_the_tolerance_is_below_machine_precision():
-    res = solve(LECTURE_ARM, LECTURE_TARGET, LECTURE_Q0, tol=1e-300, max_iter=200)
-    assert not res.success
-    assert res.reason == "stalled"
-    assert res.iterations < 200
-    assert res.residual < 1e-14
+    """tol = 1e-300 cannot be met unless rounding happens to give ‖F‖ = 0 exactly (the lecture's
+    example does on some CPUs): otherwise the answer is "stalled" at the rounding floor, never a
+    false success, and the iteration stops long before max_iter."""
+    rng = np.random.default_rng(5)
+    targets = LECTURE_ARM.pose(rng.uniform(-np.pi, np.pi, (20, 3)))
+    res = solve(LECTURE_ARM, np.vstack([LECTURE_TARGET, targets]), LECTURE_Q0, tol=1e-300, max_iter=200)
+    stalled = res.reason == "stalled"
+    assert np.all(res.residual[res.success] == 0.0)
+    assert stalled.sum() >= 10 and not np.any(res.success & stalled)
+    assert np.all(res.iterations[stalled] < 200) and np.all(res.residual[stalled] < 1e-13)
 
 
 # ---------------------------------------------------------------------------- unreachable
