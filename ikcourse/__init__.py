@@ -16,6 +16,8 @@ nothing is printed, nothing is downloaded. Submodules, one concept each:
 * :mod:`ikcourse.solvers`, :mod:`ikcourse.methods`, :mod:`ikcourse.seeding`,
   :mod:`ikcourse.redundancy` – :func:`solve` / :class:`IKResult`: Newton, transpose, pinv,
   DLS, LM, joint limits, seeded restarts; null-space motion.
+* :mod:`ikcourse.heuristics`, :mod:`ikcourse.practice` – CCD and FABRIK (the solvers of games
+  and animation); every solver under one call, :func:`~ikcourse.practice.solve_with`.
 * :mod:`ikcourse.linesearch` – Newton with a backtracking (Armijo) line search on ½‖F‖²
   (notebook 06: the cure for the full step's overshoot).
 * :mod:`ikcourse.trajectory`, :mod:`ikcourse.linearization` – time scalings, paths,

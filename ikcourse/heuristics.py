@@ -1,0 +1,365 @@
+"""The heuristic IK solvers that games and animation ship: CCD and FABRIK, for planar arms.
+
+Neither uses a Jacobian; both move the joints (CCD) or the joint positions (FABRIK) one at a
+time, geometrically, and repeat. They solve the **position** task of a
+:class:`~ikcourse.arm.PlanarArm` (a tip point ``(x, y)``), batched over targets with numpy,
+and return the course's :class:`~ikcourse.solvers.IKResult`, so they compare like for like
+with :func:`ikcourse.solve`.
+
+``"ccd"``     Cyclic Coordinate Descent (Wang & Chen 1991). One iteration is a sweep from the
+              last joint to the first: joint i turns by the angle between ``tip − p_i`` and
+              ``target − p_i`` (``p_i`` its position), which puts the tip on the ray from
+              ``p_i`` through the target. With joint limits each update is clamped into
+              ``[lower_i, upper_i]``, so every iterate respects the limits.
+``"fabrik"``  Forward And Backward Reaching IK (Aristidou & Lasenby 2011). One iteration is a
+              forward pass (the tip put on the target, each joint pulled along its link towards
+              the next one, back to the base) and a backward pass (the base put back at the
+              origin, each joint pulled outwards). The configuration is read off the joint
+              positions after the backward pass. **Joint limits** (our simplification of the
+              paper's cone constraints, stated so it can be checked): in the backward pass each
+              relative angle θ_i is projected into ``[lower_i, upper_i]`` (the 2π-representative
+              nearest the interval, then clipped) and the next joint placed from the projected
+              angle, so every iterate respects the limits; the forward pass ignores them, so
+              with limits FABRIK can stall short of a target that another method reaches.
+
+Stopping reasons are those of :mod:`ikcourse.solvers`: ``"converged"`` (‖F‖ ≤ tol, the only
+success), ``"max_iter"``, ``"stalled"`` (an iteration changed no joint by more than rounding),
+``"limits"`` (with bounds: stopped with a joint on a limit) and ``"unreachable"`` (the arm's
+reachability test says no configuration reaches the target: like :func:`ikcourse.solve`, the
+target is not iterated and ``q`` is the configuration that gets closest).
+
+Examples
+--------
+>>> import numpy as np
+>>> from ikcourse import PlanarArm
+>>> arm = PlanarArm([2.0, 1.0, 1.0])
+>>> res = ccd(arm, [[1.0, 2.0], [2.5, -1.0], [5.0, 0.0]], [0.3, 0.3, 0.3], tol=1e-9)
+>>> res.success.tolist(), res.reason.tolist()
+([True, True, False], ['converged', 'converged', 'unreachable'])
+>>> bool(np.all(np.linalg.norm(arm.fk(res.q[:2]) - [[1.0, 2.0], [2.5, -1.0]], axis=-1) <= 1e-9))
+True
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ikcourse import seeding as _seeding
+from ikcourse._validate import as_float_array, choice, positive_float, positive_int
+from ikcourse.protocol import require_arm
+from ikcourse.solvers import IKResult, as_bounds, default_reachability
+from ikcourse.tolerances import LIMIT_SLACK, ROUNDING, STALL_STEP
+
+__all__ = ["HEURISTICS", "HEURISTIC_MAX_ITER", "HEURISTIC_TOL", "ccd", "fabrik", "solve_heuristic"]
+
+#: Default tolerance of the heuristics (absolute, like ``solve``'s ``tol``): they converge
+#: linearly, so the 1e-12 of Newton would cost them hundreds of sweeps.
+HEURISTIC_TOL: float = 1e-9
+#: Default iteration cap of the heuristics (sweeps for CCD, forward + backward passes for FABRIK).
+HEURISTIC_MAX_ITER: int = 500
+TWO_PI = 2.0 * np.pi
+
+
+# ---------------------------------------------------------------------------- one iteration
+def _ccd_sweep(arm: Any, q: np.ndarray, tgt: np.ndarray,
+               limits: tuple[np.ndarray, np.ndarray] | None) -> np.ndarray:
+    """One CCD sweep, last joint to first, for K problems: the new q (K, n)."""
+    q = q.copy()
+    P = arm.joint_positions(q)                        # (K, n + 1, 2); joints below i stay put
+    tip = P[:, -1].copy()
+    for i in range(q.shape[1] - 1, -1, -1):
+        a = tip - P[:, i]
+        b = tgt - P[:, i]
+        delta = np.arctan2(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0], a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1])
+        if limits is None:
+            q[:, i] += delta
+        else:                                         # set the clipped angle itself (no rounding)
+            clipped = np.clip(q[:, i] + delta, limits[0][i], limits[1][i])
+            delta = clipped - q[:, i]
+            q[:, i] = clipped
+        c, s = np.cos(delta), np.sin(delta)           # the tip turns about p_i with the joint
+        tip = P[:, i] + np.stack([c * a[:, 0] - s * a[:, 1], s * a[:, 0] + c * a[:, 1]], axis=-1)
+    return q
+
+
+def _unit(d: np.ndarray, fallback: np.ndarray) -> np.ndarray:
+    """Rows of ``d`` (K, 2) scaled to length 1; ``fallback`` where a row is zero."""
+    norm = np.linalg.norm(d, axis=-1, keepdims=True)
+    return np.where(norm > 0, d / np.where(norm > 0, norm, 1.0), fallback)
+
+
+def nearest_representative(angle: np.ndarray, reference: np.ndarray, lower: ArrayLike = -np.inf,
+                           upper: ArrayLike = np.inf) -> np.ndarray:
+    """The angle ``angle + 2πk`` inside ``[lower, upper]`` nearest ``reference``, clipped into it.
+
+    Among the representatives within one turn of ``reference``, the one closest to the
+    interval wins (inside it: distance 0), ties going to the one nearest ``reference``; then
+    it is clipped into the interval. Free limits (±inf) just give the representative
+    nearest ``reference``: read off positions, a joint angle does not jump by 2π.
+
+    Examples
+    --------
+    >>> nearest_representative(np.array([3.0]), np.array([-3.0])).round(4).tolist()
+    [-3.2832]
+    >>> nearest_representative(np.array([3.0, -2.9, 0.5]), np.zeros(3), -1.0, 1.0).tolist()
+    [1.0, -1.0, 0.5]
+    """
+    k0 = np.round((reference - angle) / TWO_PI)
+    cand = angle[..., None] + TWO_PI * (k0[..., None] + np.array([-1.0, 0.0, 1.0]))
+    lo = np.asarray(lower, dtype=float)[..., None]
+    hi = np.asarray(upper, dtype=float)[..., None]
+    outside = np.maximum(np.maximum(lo - cand, cand - hi), 0.0)
+    score = outside * (4 * TWO_PI) + np.abs(cand - reference[..., None])   # outside dominates
+    best = np.take_along_axis(cand, np.argmin(score, axis=-1)[..., None], axis=-1)[..., 0]
+    return np.clip(best, lower, upper)
+
+
+def _fabrik_pass(arm: Any, q: np.ndarray, tgt: np.ndarray,
+                 limits: tuple[np.ndarray, np.ndarray] | None) -> np.ndarray:
+    """One FABRIK iteration (forward, then backward) for K problems: the new q (K, n)."""
+    L = arm.lengths
+    n = q.shape[1]
+    P = arm.joint_positions(q)
+    old_dir = np.diff(P, axis=1) / L[:, None]            # (K, n, 2): each link's unit direction
+    P[:, n] = tgt                                        # forward: from the tip to the base
+    for i in range(n - 1, -1, -1):
+        P[:, i] = P[:, i + 1] - L[i] * _unit(P[:, i + 1] - P[:, i], old_dir[:, i])
+    P[:, 0] = 0.0                                        # backward: from the base to the tip
+    q_new = np.empty_like(q)
+    phi_prev = np.zeros(q.shape[0])
+    for i in range(n):
+        d = _unit(P[:, i + 1] - P[:, i], old_dir[:, i])
+        rel = np.arctan2(d[:, 1], d[:, 0]) - phi_prev
+        if limits is None:
+            rel = nearest_representative(rel, q[:, i])
+        else:
+            rel = nearest_representative(rel, q[:, i], limits[0][i], limits[1][i])
+        q_new[:, i] = rel
+        phi_prev = phi_prev + rel
+        P[:, i + 1] = P[:, i] + L[i] * np.stack([np.cos(phi_prev), np.sin(phi_prev)], axis=-1)
+    return q_new
+
+
+Sweep = Callable[[Any, np.ndarray, np.ndarray, "tuple[np.ndarray, np.ndarray] | None"], np.ndarray]
+
+#: The heuristic solvers by name: ``iteration(arm, q (K, n), target (K, 2), limits) -> q``.
+HEURISTICS: dict[str, Sweep] = {"ccd": _ccd_sweep, "fabrik": _fabrik_pass}
+
+
+# ---------------------------------------------------------------------------- the solver
+def solve_heuristic(arm: Any, target: ArrayLike, q0: ArrayLike, method: str = "ccd",
+                    tol: float = HEURISTIC_TOL, max_iter: int = HEURISTIC_MAX_ITER, *,
+                    bounds: ArrayLike | None = None, history: bool | None = None,
+                    reachability: Callable | None = default_reachability) -> IKResult:
+    """Solve the position task ``FK(θ) = target`` by CCD or FABRIK, for one target or a batch.
+
+    Parameters
+    ----------
+    arm : PlanarArm
+        A planar arm (it must answer :class:`ikcourse.protocol.Arm` and give
+        ``joint_positions`` and ``lengths``).
+    target : array_like, shape (2,) or B + (2,)
+        Desired tip positions ``(x, y)``.
+    q0 : array_like, shape (n,) or B + (n,)
+        Start configuration(s), radians; broadcasts against ``target``'s leading axes.
+    method : {"ccd", "fabrik"}
+    tol : float
+        Success means ‖F(θ)‖ ≤ tol, with ``F`` the arm's residual (the tip from FK, not the
+        solver's own bookkeeping).
+    max_iter : int
+        Iterations: CCD sweeps, or FABRIK forward + backward passes (0: only evaluate q0).
+    bounds : array_like, shape (n, 2), optional
+        Joint limits ``(lower, upper)`` per joint (see :func:`ikcourse.solvers.as_bounds`);
+        ``q0`` must lie inside. Both methods keep every iterate inside (see the module
+        docstring for how).
+    history : bool, optional
+        Record the iterates; default True for one problem, False for a batch.
+    reachability : callable or None
+        As in :func:`ikcourse.solve`: targets farther than ``tol`` plus rounding from the
+        reachable set are reported ``"unreachable"`` without iterating, ``q`` the closest
+        configuration (with bounds: shifted by 2π into them; if it does not fit, the target
+        is iterated from ``q0`` and still reported unreachable). None skips the screen.
+
+    Returns
+    -------
+    IKResult
+        ``method`` is ``"ccd"`` or ``"fabrik"``; ``attempts`` 1.
+
+    Raises
+    ------
+    ValueError
+        Bad input, naming the argument: a non-planar ``arm``, a target that is not a
+        position, NaN or inf, mismatched shapes, ``q0`` outside ``bounds``, an unknown method.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ikcourse import PlanarArm
+    >>> arm = PlanarArm([1.0, 1.0, 1.0])
+    >>> r = solve_heuristic(arm, [1.5, 1.0], [0.2, 0.2, 0.2], method="fabrik")
+    >>> r.success, r.reason, r.history.shape[1:]
+    (True, 'converged', (3,))
+    >>> lim = [[-0.5, 0.5]] * 3
+    >>> r = solve_heuristic(arm, [0.0, -2.5], [0.0, 0.0, 0.0], method="ccd", bounds=lim)
+    >>> r.reason, bool(np.all(np.abs(r.q) <= 0.5))
+    ('limits', True)
+    >>> solve_heuristic(arm, [1.0, 0.0, 0.0], [0.0, 0.0, 0.0])
+    Traceback (most recent call last):
+    ...
+    ValueError: target must be a tip position (x, y): CCD and FABRIK solve the position task, got shape (3,)
+    """
+    arm = require_arm(arm)
+    if not (hasattr(arm, "joint_positions") and hasattr(arm, "lengths")):
+        raise ValueError(f"arm must be a planar arm with joint_positions and lengths "
+                         f"(ikcourse.PlanarArm), got {arm!r}")
+    method = choice(method, "method", tuple(HEURISTICS))
+    tol = positive_float(tol, "tol")
+    max_iter = positive_int(max_iter, "max_iter", minimum=0)
+    if history is not None and not isinstance(history, bool):
+        raise ValueError(f"history must be True, False or None, got {history!r}")
+    target = as_float_array(target, "target", ndim_min=1)
+    if target.shape[-1] != 2:
+        raise ValueError(f"target must be a tip position (x, y): CCD and FABRIK solve the "
+                         f"position task, got shape {target.shape}")
+    n = int(arm.n)
+    q0 = as_float_array(q0, "q0", last_dim=n, ndim_min=1)
+    limits = as_bounds(bounds, n)
+    if limits is not None and np.any((q0 < limits[0]) | (q0 > limits[1])):
+        raise ValueError(f"q0 must lie within the joint limits bounds, got q0={q0.tolist()} "
+                         f"for bounds={np.stack(limits, axis=-1).tolist()}")
+    try:
+        batch = np.broadcast_shapes(target.shape[:-1], q0.shape[:-1])
+    except ValueError as exc:
+        raise ValueError(f"target {target.shape} and q0 {q0.shape} have leading shapes that "
+                         f"do not broadcast") from exc
+    N = int(np.prod(batch)) if batch else 1
+    tgt = np.broadcast_to(target, batch + (2,)).reshape(N, 2).copy()
+    q = np.broadcast_to(q0, batch + (n,)).reshape(N, n).copy()
+    record = (not batch) if history is None else history
+
+    reason = np.full(N, "max_iter", dtype="<U11")
+    done = _screen_unreachable(arm, tgt, q, tol, limits, reachability, reason)
+    err, iterations, hq, he = _iterate(arm, tgt, q, HEURISTICS[method], tol, max_iter, limits,
+                                       record, reason, done)
+    if reachability is not None:       # iterated from q0 because the closest q broke a limit
+        far = _far(arm, tgt, tol, reachability)
+        reason[far & (err > tol)] = "unreachable"
+    F = np.asarray(arm.residual(q, tgt, "position"), dtype=float)
+    return _pack(q, err, iterations, reason, F + tgt, hq, he, batch, method, tol)
+
+
+def _far(arm: Any, tgt: np.ndarray, tol: float, reachability: Callable) -> np.ndarray:
+    """Mask of targets farther than ``tol`` plus rounding from the reachable set."""
+    if tgt.shape[0] == 0:
+        return np.zeros(0, dtype=bool)
+    slack = ROUNDING * int(arm.n) * float(arm.scale)
+    answer = reachability(arm, tgt, "position", tol + slack)
+    if answer is None:
+        return np.zeros(tgt.shape[0], dtype=bool)
+    return np.asarray(answer.gap, dtype=float) > tol + slack
+
+
+def _screen_unreachable(arm, tgt, q, tol, limits, reachability, reason) -> np.ndarray:
+    """Unreachable targets get the closest configuration and are not iterated (in place)."""
+    done = np.zeros(tgt.shape[0], dtype=bool)
+    if reachability is None or tgt.shape[0] == 0:
+        return done
+    far = _far(arm, tgt, tol, reachability)
+    if not far.any():
+        return done
+    slack = ROUNDING * int(arm.n) * float(arm.scale)
+    closest = np.asarray(reachability(arm, tgt[far], "position", tol + slack).closest_q, dtype=float)
+    fits = np.ones(closest.shape[0], dtype=bool)
+    if limits is not None:
+        closest, fits = _seeding.shift_into_bounds(closest, limits[0], limits[1])
+    idx = np.flatnonzero(far)[fits]
+    q[idx] = closest[fits]
+    reason[idx] = "unreachable"
+    done[idx] = True
+    return done
+
+
+def _iterate(arm, tgt, q, sweep, tol, max_iter, limits, record, reason, done):
+    """The loop over N problems (``q`` updated in place); finished problems are frozen."""
+    N = q.shape[0]
+    err = np.linalg.norm(arm.residual(q, tgt, "position"), axis=-1)
+    iterations = np.zeros(N, dtype=int)
+    hq = [q.copy()] if record else None
+    he = [err.copy()] if record else None
+    active = np.flatnonzero(~done)
+    for k in range(max_iter + 1):
+        conv = err[active] <= tol
+        reason[active[conv]] = "converged"
+        active = active[~conv]
+        if k == max_iter or active.size == 0:
+            break
+        qa = q[active]
+        q_new = sweep(arm, qa, tgt[active], limits)
+        moved = np.abs(q_new - qa).max(axis=-1) > STALL_STEP * (1.0 + np.abs(qa).max(axis=-1))
+        reason[active[~moved]] = "stalled"
+        active = active[moved]
+        q[active] = q_new[moved]
+        iterations[active] += 1
+        err[active] = np.linalg.norm(arm.residual(q[active], tgt[active], "position"), axis=-1)
+        if record:
+            hq.append(q.copy())
+            he.append(err.copy())
+    if limits is not None:
+        lo, hi = limits
+        at = np.any(np.isclose(q, lo, rtol=0, atol=LIMIT_SLACK) | np.isclose(q, hi, rtol=0, atol=LIMIT_SLACK),
+                    axis=-1)
+        reason[np.isin(reason, ("max_iter", "stalled")) & at] = "limits"
+    return err, iterations, hq, he
+
+
+def _pack(q, err, iterations, reason, reached, hq, he, batch, method, tol) -> IKResult:
+    """The :class:`IKResult`, shaped like the batch (scalars for one problem)."""
+    n = q.shape[1]
+    success = reason == "converged"
+    if not batch:
+        k = int(iterations[0])
+        return IKResult(q=q[0], success=bool(success[0]), iterations=k, residual=float(err[0]),
+                        reason=str(reason[0]),
+                        history=None if hq is None else np.stack(hq)[:k + 1, 0],
+                        errors=None if he is None else np.stack(he)[:k + 1, 0],
+                        reached=reached[0], attempts=1, method=method, tol=tol, total_iterations=k)
+    H = None if hq is None else np.stack(hq)
+    E = None if he is None else np.stack(he)
+    return IKResult(q=q.reshape(batch + (n,)), success=success.reshape(batch),
+                    iterations=iterations.reshape(batch), residual=err.reshape(batch),
+                    reason=reason.reshape(batch),
+                    history=None if H is None else H.reshape((H.shape[0],) + batch + (n,)),
+                    errors=None if E is None else E.reshape((E.shape[0],) + batch),
+                    reached=reached.reshape(batch + (2,)), attempts=np.ones(batch, dtype=int),
+                    method=method, tol=tol, total_iterations=iterations.reshape(batch).copy())
+
+
+def ccd(arm: Any, target: ArrayLike, q0: ArrayLike, tol: float = HEURISTIC_TOL,
+        max_iter: int = HEURISTIC_MAX_ITER, **kwargs: Any) -> IKResult:
+    """Cyclic Coordinate Descent: :func:`solve_heuristic` with ``method="ccd"``.
+
+    Examples
+    --------
+    >>> from ikcourse import PlanarArm
+    >>> r = ccd(PlanarArm([1.0, 1.0]), [1.0, 1.0], [0.3, 0.3])
+    >>> r.success, r.q.round(6).tolist() in ([0.0, 1.570796], [1.570796, -1.570796])
+    (True, True)
+    """
+    return solve_heuristic(arm, target, q0, "ccd", tol, max_iter, **kwargs)
+
+
+def fabrik(arm: Any, target: ArrayLike, q0: ArrayLike, tol: float = HEURISTIC_TOL,
+           max_iter: int = HEURISTIC_MAX_ITER, **kwargs: Any) -> IKResult:
+    """Forward And Backward Reaching IK: :func:`solve_heuristic` with ``method="fabrik"``.
+
+    Examples
+    --------
+    >>> from ikcourse import PlanarArm
+    >>> r = fabrik(PlanarArm([2.0, 1.0, 1.0]), [[1.0, 2.0], [0.0, 0.1]], [0.3, 0.3, 0.3])
+    >>> r.success.tolist(), bool(r.residual.max() <= 1e-9)
+    ([True, True], True)
+    """
+    return solve_heuristic(arm, target, q0, "fabrik", tol, max_iter, **kwargs)
