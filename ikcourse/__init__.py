@@ -18,6 +18,8 @@ nothing is printed, nothing is downloaded. Submodules, one concept each:
   DLS, LM, joint limits, seeded restarts; null-space motion.
 * :mod:`ikcourse.heuristics`, :mod:`ikcourse.practice` – CCD and FABRIK (the solvers of games
   and animation); every solver under one call, :func:`~ikcourse.practice.solve_with`.
+* :mod:`ikcourse.diffik`, :mod:`ikcourse.weighted` – differential IK as a QP with joint and
+  speed limits, null-space secondary tasks (manipulability, joint centring); weighted pose error.
 * :mod:`ikcourse.linesearch` – Newton with a backtracking (Armijo) line search on ½‖F‖²
   (notebook 06: the cure for the full step's overshoot).
 * :mod:`ikcourse.trajectory`, :mod:`ikcourse.linearization` – time scalings, paths,
