@@ -35,7 +35,8 @@ PYTHONS = ("3.11", "3.12", "3.13", "3.14")
 #: target name -> pip --platform tags (pip takes several; a wheel matching any of them counts)
 PLATFORMS = {
     "Windows x64": ["win_amd64"],
-    "macOS arm64 (11+)": ["macosx_11_0_arm64"],
+    # 12+: scipy's arm64 wheels start at macOS 12 (every Apple-silicon Mac runs 12 or later)
+    "macOS arm64 (12+)": ["macosx_12_0_arm64", "macosx_11_0_arm64"],
     "macOS x86_64 (12+)": [f"macosx_{v}_x86_64" for v in ("12_0", "11_0", "10_15", "10_13", "10_9")],
     "Linux x86_64 (glibc 2.28+)": ["manylinux_2_28_x86_64", "manylinux_2_27_x86_64", "manylinux_2_17_x86_64",
                                    "manylinux2014_x86_64", "manylinux_2_12_x86_64", "manylinux2010_x86_64",
