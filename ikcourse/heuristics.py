@@ -17,8 +17,9 @@ with :func:`ikcourse.solve`.
               origin, each joint pulled outwards). The configuration is read off the joint
               positions after the backward pass. **Joint limits** (our simplification of the
               paper's cone constraints, stated so it can be checked): in the backward pass each
-              relative angle θ_i is projected into ``[lower_i, upper_i]`` (the 2π-representative
-              nearest the interval, then clipped) and the next joint placed from the projected
+              relative angle θ_i is projected into ``[lower_i, upper_i]`` (its 2π-representative
+              inside them, else the one nearest the previous θ_i clipped onto its limit; see
+              :func:`nearest_representative`) and the next joint placed from the projected
               angle, so every iterate respects the limits; the forward pass ignores them, so
               with limits FABRIK can stall short of a target that another method reaches.
 
@@ -93,12 +94,13 @@ def _unit(d: np.ndarray, fallback: np.ndarray) -> np.ndarray:
 
 def nearest_representative(angle: np.ndarray, reference: np.ndarray, lower: ArrayLike = -np.inf,
                            upper: ArrayLike = np.inf) -> np.ndarray:
-    """The angle ``angle + 2πk`` inside ``[lower, upper]`` nearest ``reference``, clipped into it.
+    """The angle ``angle + 2πk`` nearest ``reference``, projected into ``[lower, upper]``.
 
-    Among the representatives within one turn of ``reference``, the one closest to the
-    interval wins (inside it: distance 0), ties going to the one nearest ``reference``; then
-    it is clipped into the interval. Free limits (±inf) just give the representative
-    nearest ``reference``: read off positions, a joint angle does not jump by 2π.
+    Read off joint positions, an angle is known only modulo 2π. This picks the
+    representative inside the limits if there is one (of those within a turn of
+    ``reference``, the nearest), else the one nearest ``reference`` clipped onto the limit
+    on its side: the joint stops at the limit it was moving towards instead of jumping to
+    the other one. Free limits (±inf) give the representative nearest ``reference``.
 
     Examples
     --------
@@ -106,14 +108,17 @@ def nearest_representative(angle: np.ndarray, reference: np.ndarray, lower: Arra
     [-3.2832]
     >>> nearest_representative(np.array([3.0, -2.9, 0.5]), np.zeros(3), -1.0, 1.0).tolist()
     [1.0, -1.0, 0.5]
+    >>> nearest_representative(np.array([3.3]), np.array([1.9]), -2.0, 2.0).tolist()   # not -2
+    [2.0]
     """
     k0 = np.round((reference - angle) / TWO_PI)
-    cand = angle[..., None] + TWO_PI * (k0[..., None] + np.array([-1.0, 0.0, 1.0]))
+    cand = angle[..., None] + TWO_PI * (k0[..., None] + np.array([0.0, -1.0, 1.0]))  # nearest first
     lo = np.asarray(lower, dtype=float)[..., None]
     hi = np.asarray(upper, dtype=float)[..., None]
-    outside = np.maximum(np.maximum(lo - cand, cand - hi), 0.0)
-    score = outside * (4 * TWO_PI) + np.abs(cand - reference[..., None])   # outside dominates
-    best = np.take_along_axis(cand, np.argmin(score, axis=-1)[..., None], axis=-1)[..., 0]
+    inside = (cand >= lo) & (cand <= hi)
+    score = np.where(inside, np.abs(cand - reference[..., None]), np.inf)
+    pick = np.where(inside.any(axis=-1), np.argmin(score, axis=-1), 0)
+    best = np.take_along_axis(cand, pick[..., None], axis=-1)[..., 0]
     return np.clip(best, lower, upper)
 
 
