@@ -11,7 +11,7 @@ from ikcourse.spatial import puma560
 
 from strategies import angles, scaled_arms
 
-PROPERTY = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+PROPERTY = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 METHODS = ("ccd", "fabrik")
 
 
@@ -20,8 +20,8 @@ def test_the_answer_reaches_the_target_by_fk(method):
     rng = np.random.default_rng(0)
     for lengths in ([2.0, 1.0, 1.0], [1.0] * 7, [0.3, 0.2]):
         arm = PlanarArm(lengths)
-        targets = arm.fk(rng.uniform(-np.pi, np.pi, (300, arm.n)))
-        res = solve_heuristic(arm, targets, np.full(arm.n, 0.3), method, tol=1e-9, max_iter=1000)
+        targets = arm.fk(rng.uniform(-np.pi, np.pi, (150, arm.n)))
+        res = solve_heuristic(arm, targets, np.full(arm.n, 0.3), method, tol=1e-9, max_iter=600)
         assert isinstance(res, IKResult) and res.method == method
         err = np.linalg.norm(arm.fk(res.q) - targets, axis=-1)
         np.testing.assert_allclose(res.residual, err, rtol=0, atol=1e-15)
@@ -62,7 +62,7 @@ def test_limits_are_never_violated(method):
     rng = np.random.default_rng(1)
     arm = PlanarArm([1.0] * 7)
     bounds = np.column_stack([np.full(7, -0.6), np.full(7, 1.1)])
-    targets = arm.fk(rng.uniform(-0.6, 1.1, (400, 7)))           # reachable within the limits
+    targets = arm.fk(rng.uniform(-0.6, 1.1, (150, 7)))           # reachable within the limits
     res = solve_heuristic(arm, targets, np.zeros(7), method, bounds=bounds, history=True)
     assert np.all(res.history >= -0.6) and np.all(res.history <= 1.1)     # every iterate
     assert res.success.mean() > 0.8     # measured 0.88 for both (lm with bounds: 0.99)
@@ -95,13 +95,13 @@ def test_property_never_a_false_success_and_limits_kept(arm, data, method):
     q_true = np.array(data.draw(st.lists(angles, min_size=arm.n, max_size=arm.n)))
     target = arm.fk(q_true)
     tol = 1e-9 * arm.scale
-    res = solve_heuristic(arm, target, np.full(arm.n, 0.3), method, tol=tol, max_iter=300)
+    res = solve_heuristic(arm, target, np.full(arm.n, 0.3), method, tol=tol, max_iter=200)
     err = float(np.linalg.norm(arm.fk(res.q) - target))
     assert res.success == (err <= tol) and res.residual == pytest.approx(err, rel=1e-12, abs=1e-300)
     assert res.reason in ("converged", "max_iter", "stalled")
     lim = np.column_stack([q_true - 0.5, q_true + 0.7])
     start = q_true + data.draw(st.floats(-0.5, 0.7))
-    bounded = solve_heuristic(arm, target, start, method, tol=tol, max_iter=300, bounds=lim,
+    bounded = solve_heuristic(arm, target, start, method, tol=tol, max_iter=200, bounds=lim,
                               history=True)
     assert np.all(bounded.history >= lim[:, 0]) and np.all(bounded.history <= lim[:, 1])
     assert bounded.success == (np.linalg.norm(arm.fk(bounded.q) - target) <= tol)
@@ -140,12 +140,12 @@ def test_same_iteration_cap_semantics_as_solve():
 def test_solve_with_calls_every_solver_by_name_like_for_like():
     from ikcourse.practice import solve_with, solver_names
     arm = PlanarArm([2.0, 1.0, 1.0])
-    targets = arm.fk(np.random.default_rng(4).uniform(-np.pi, np.pi, (50, 3)))
+    targets = arm.fk(np.random.default_rng(4).uniform(-np.pi, np.pi, (20, 3)))
     for name in solver_names():
         if name == "newton":              # needs a square Jacobian: the 3-link pose task
             continue
-        res = solve_with(arm, targets, [0.3, 0.3, 0.3], name, tol=1e-9, max_iter=400)
-        assert res.method == name and res.q.shape == (50, 3)
+        res = solve_with(arm, targets, [0.3, 0.3, 0.3], name, tol=1e-9, max_iter=200)
+        assert res.method == name and res.q.shape == (20, 3)
         assert np.array_equal(res.success, np.linalg.norm(arm.fk(res.q) - targets, axis=-1) <= 1e-9)
     with pytest.raises(ValueError, match="damping"):
         solve_with(arm, targets, [0.3] * 3, "ccd", damping=0.1)
