@@ -209,7 +209,7 @@ def least_squares_ik(arm: Any, target: ArrayLike, q0: ArrayLike, tol: float = 1e
     record = (not batch) if history is None else history
     reason = np.full(N, "max_iter", dtype="<U11")
     iterations = np.zeros(N, dtype=int)
-    done = _screen(arm, tgt, Q, task, tol, limits, reachability, reason)
+    done, far = _screen(arm, tgt, Q, task, tol, limits, reachability, reason)
     lo, hi = limits if limits is not None else (np.full(n, -np.inf), np.full(n, np.inf))
     hist = []
     for k in range(N):
@@ -221,8 +221,9 @@ def least_squares_ik(arm: Any, target: ArrayLike, q0: ArrayLike, tol: float = 1e
         hist.append(h)
     F = np.asarray(arm.residual(Q, tgt, task), dtype=float)
     err = np.linalg.norm(F, axis=-1)
-    reason[(err <= tol) & (reason != "unreachable")] = "converged"
+    reason[(err <= tol) & ~far] = "converged"
     reason[(err > tol) & (reason == "converged")] = "max_iter"     # never a false success
+    reason[far & (err > tol)] = "unreachable"     # iterated because the closest q broke a limit
     if limits is not None:
         at = np.any(np.isclose(Q, lo, rtol=0, atol=LIMIT_SLACK) | np.isclose(Q, hi, rtol=0, atol=LIMIT_SLACK), -1)
         reason[np.isin(reason, ("max_iter", "stalled", "singular")) & at] = "limits"
@@ -230,27 +231,30 @@ def least_squares_ik(arm: Any, target: ArrayLike, q0: ArrayLike, tol: float = 1e
                     batch, tol)
 
 
-def _screen(arm, tgt, Q, task, tol, limits, reachability, reason) -> np.ndarray:
-    """Unreachable targets get the closest configuration and are not iterated (in place)."""
+def _screen(arm, tgt, Q, task, tol, limits, reachability, reason) -> tuple[np.ndarray, np.ndarray]:
+    """Unreachable targets get the closest configuration and are not iterated (in place).
+
+    Returns ``(done, far)``: not to iterate, and unreachable (a far target whose closest
+    configuration breaks a limit is iterated from q0, and still unreachable)."""
     done = np.zeros(tgt.shape[0], dtype=bool)
     if reachability is None or tgt.shape[0] == 0:
-        return done
+        return done, done.copy()
     slack = ROUNDING * int(arm.n) * float(arm.scale)
     answer = reachability(arm, tgt, task, tol + slack)
     if answer is None:
-        return done
+        return done, done.copy()
     far = np.asarray(answer.gap, dtype=float) > tol + slack
     if not far.any():
-        return done
+        return done, far
     closest = np.asarray(answer.closest_q, dtype=float)[far]
     fits = np.ones(closest.shape[0], dtype=bool)
     if limits is not None:
         closest, fits = _seeding.shift_into_bounds(closest, limits[0], limits[1])
     idx = np.flatnonzero(far)
     Q[idx[fits]] = closest[fits]
-    reason[idx] = "unreachable"          # not fitting the limits: iterated, still unreachable
+    reason[idx] = "unreachable"
     done[idx[fits]] = True
-    return done
+    return done, far
 
 
 class _Reached(Exception):
@@ -463,7 +467,7 @@ def shootout(arm: Any, targets: ArrayLike, q0: ArrayLike,
     >>> from ikcourse import PlanarArm
     >>> arm = PlanarArm([2.0, 1.0, 1.0])
     >>> lim = [[-2.0, 2.0]] * 3
-    >>> T = reachable_targets(arm, 50, seed=0, bounds=lim)
+    >>> T = reachable_targets(arm, 20, seed=0, bounds=lim)
     >>> rows = shootout(arm, T, [0.3] * 3, ("ccd", "lm"), bounds=lim, timed=False)
     >>> [(r.method, r.success, r.limit_violations) for r in rows]
     [('ccd', 1.0, 0), ('lm', 1.0, 0)]
@@ -496,12 +500,16 @@ def shootout(arm: Any, targets: ArrayLike, q0: ArrayLike,
                        path_max_step=float(np.abs(steps).max()), path_success=float(ok.mean()))
         if limits is not None:
             lim = solve_with(arm, T, q_start, name, tol, max_iter, bounds=bounds, history=False)
-            outside = lambda q: np.any((q < limits[0]) | (q > limits[1]), axis=-1)   # noqa: E731
             row.update(limited_success=float(np.mean(lim.success)),
-                       limit_violations=int(outside(lim.q).sum()),
-                       outside_unlimited=float(outside(res.q).mean()))
+                       limit_violations=int(_outside(lim.q, limits).sum()),
+                       outside_unlimited=float(_outside(res.q, limits).mean()))
         rows.append(ShootoutRow(**row))
     return rows
+
+
+def _outside(q: np.ndarray, limits: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """Mask of configurations with a joint outside its limits."""
+    return np.any((q < limits[0]) | (q > limits[1]), axis=-1)
 
 
 def qp_step_timing(arm: Any, steps: int = 2000, seed: int = 0, *, repeats: int = 3

@@ -93,3 +93,14 @@ def test_shootout_rows_measure_what_they_say():
                                                                 bounds=lim).q, bounds=lim)
         assert r.path_max_step == pytest.approx(np.abs(np.diff(q, axis=0)).max())
         assert r.path_success == ok.mean()
+
+
+def test_an_unreachable_target_whose_closest_configuration_breaks_a_limit_stays_unreachable():
+    arm = PlanarArm([2.0, 1.0])
+    lim = [[-0.2, 0.2], [-0.2, 0.2]]                 # the closest configuration of (0, 5) is θ1 = π/2
+    for call in (lambda: least_squares_ik(arm, [0.0, 5.0], [0.0, 0.0], bounds=lim),
+                 lambda: solve_with(arm, [0.0, 5.0], [0.0, 0.0], "ccd", bounds=lim),
+                 lambda: solve_with(arm, [0.0, 5.0], [0.0, 0.0], "lm", bounds=lim)):
+        res = call()
+        assert res.reason == "unreachable" and not res.success
+        assert np.all(np.abs(res.q) <= 0.2)
