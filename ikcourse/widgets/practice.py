@@ -1,0 +1,342 @@
+"""The explorers of notebook 10, "IK in practice".
+
+* :class:`SolverGallery` — click or drag a target in any panel: every solver (say Newton/LM,
+  CCD, FABRIK and the QP with joint limits) solves it from the same start, and each panel
+  shows its arm and its iteration count side by side.
+* :class:`SecondaryGainExplorer` — a slider sets the gain k_0 of a null-space secondary task;
+  the arm's motion along the path, the primary (tip) error and the secondary objective over
+  time follow.
+
+Both are generic in what they run (a solver is any callable returning an
+:class:`~ikcourse.solvers.IKResult`; a run is any callable of the gain returning a
+:class:`SecondaryRun`), so the notebook passes the library's functions and the tests can
+pass their own. Callbacks move existing artists and blit them; nothing is redrawn from
+scratch on a move.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Mapping
+
+import ipywidgets as widgets
+import numpy as np
+from matplotlib.backend_bases import MouseButton
+from numpy.typing import ArrayLike
+
+from ikcourse._validate import as_float_array, positive_float
+from ikcourse.arm import PlanarArm
+from ikcourse.plotting import COLORS, ArmArtist, draw_workspace, setup_workspace_axes
+from ikcourse.solvers import IKResult
+from ikcourse.widgets.base import Explorer, make_figure
+
+__all__ = ["SecondaryGainExplorer", "SecondaryRun", "SolverGallery"]
+
+#: A solver of the gallery: ``solver(arm, target (2,), q0 (n,)) -> IKResult``.
+Solver = Callable[[PlanarArm, np.ndarray, np.ndarray], IKResult]
+
+_PANEL_COLORS = (COLORS["arm"], COLORS["arm_alt"], COLORS["ok"], "#555555", COLORS["tip"])
+
+
+def _limit_violation(q: np.ndarray, bounds: np.ndarray | None) -> float:
+    """How far (rad) ``q`` lies outside ``bounds`` (0 inside)."""
+    if bounds is None:
+        return 0.0
+    return float(np.max(np.maximum(bounds[:, 0] - q, 0.0) + np.maximum(q - bounds[:, 1], 0.0)))
+
+
+class SolverGallery(Explorer):
+    """Click (or drag) a target: each solver's answer drawn in its own panel, side by side.
+
+    Every solver starts from the same ``q0`` for every target, so the iteration counts
+    compare like for like; each panel's caption says whether it converged, in how many
+    iterations, and (with ``bounds``) whether the answer keeps the joint limits.
+
+    Parameters
+    ----------
+    arm : PlanarArm
+    solvers : mapping of str to callable
+        ``name -> solver(arm, target, q0)`` returning an :class:`~ikcourse.solvers.IKResult`
+        for the tip position ``target`` (2,). At most 5 panels.
+    q0 : array_like, shape (n,)
+        The common start.
+    bounds : array_like, shape (n, 2), optional
+        Joint limits, only to report violations in the captions (the solvers enforce their own).
+    target : array_like, shape (2,), optional
+        Solved once at construction.
+    figsize : (float, float)
+
+    Attributes
+    ----------
+    axes : list of matplotlib.axes.Axes
+        One panel per solver, in the order of ``solvers``.
+    results : dict of str to IKResult
+        The last solve of every solver.
+    readout : ipywidgets.HTML
+
+    Examples
+    --------
+    >>> from ikcourse import PlanarArm, solve
+    >>> arm = PlanarArm([2.0, 1.0, 1.0])
+    >>> lm = lambda arm, t, q0: solve(arm, t, q0, method="lm", tol=1e-9, max_iter=100)
+    >>> dls = lambda arm, t, q0: solve(arm, t, q0, method="dls", tol=1e-9, max_iter=100)
+    >>> g = SolverGallery(arm, {"LM": lm, "DLS": dls}, [0.3, 0.3, 0.3])
+    >>> res = g.solve_to((1.0, 2.0))
+    >>> sorted(res), bool(res["LM"].success), "LM: converged" in g.captions[0].get_text()
+    (['DLS', 'LM'], True, True)
+    """
+
+    def __init__(self, arm: PlanarArm, solvers: Mapping[str, Solver], q0: ArrayLike, *,
+                 bounds: ArrayLike | None = None, target: ArrayLike | None = None,
+                 figsize: tuple[float, float] = (12.0, 3.6)) -> None:
+        if not isinstance(arm, PlanarArm):
+            raise ValueError(f"arm must be a PlanarArm, got {arm!r}")
+        if not isinstance(solvers, Mapping) or not 1 <= len(solvers) <= len(_PANEL_COLORS):
+            raise ValueError(f"solvers must be a mapping of 1 to {len(_PANEL_COLORS)} name -> solver, got {solvers!r}")
+        if not all(callable(s) for s in solvers.values()):
+            raise ValueError("solvers must map names to callables solver(arm, target, q0)")
+        q0 = as_float_array(q0, "q0", last_dim=arm.n)
+        if q0.ndim != 1:
+            raise ValueError(f"q0 must have shape ({arm.n},), got {q0.shape}")
+        self.bounds = None if bounds is None else as_float_array(bounds, "bounds")
+        if self.bounds is not None and self.bounds.shape != (arm.n, 2):
+            raise ValueError(f"bounds must have shape ({arm.n}, 2), got {self.bounds.shape}")
+        self.arm, self.solvers, self.q0 = arm, dict(solvers), q0.copy()
+        self.results: dict[str, IKResult] = {}
+        self._dragging = False
+
+        self.figure = make_figure(figsize)
+        self.axes = list(np.atleast_1d(self.figure.subplots(1, len(self.solvers), sharex=True, sharey=True)))
+        self.arm_artists, self.targets, self.captions = [], [], []
+        for k, (ax, name) in enumerate(zip(self.axes, self.solvers)):
+            setup_workspace_axes(ax, arm, margin=0.08)
+            draw_workspace(ax, arm, label=None)
+            if k:
+                ax.set_ylabel("")
+            self.arm_artists.append(ArmArtist(ax, arm, q0, color=_PANEL_COLORS[k], linewidth=3.5))
+            (marker,) = ax.plot([], [], "*", ms=14, color=COLORS["target"], mec="black", mew=0.7, zorder=6)
+            self.targets.append(marker)
+            self.captions.append(ax.text(0.02, 0.98, name, transform=ax.transAxes, va="top", ha="left",
+                                         fontsize=8, family="monospace", zorder=7,
+                                         bbox={"boxstyle": "round", "fc": "white", "ec": "0.7", "alpha": 0.9}))
+            ax.set_title(name, fontsize=10)
+        self.animate(*[a for art in self.arm_artists for a in art.artists], *self.targets, *self.captions)
+
+        self.readout = widgets.HTML(layout=widgets.Layout(width="95%"))
+        canvas = self.figure.canvas
+        self._cids = [canvas.mpl_connect("button_press_event", self._on_press),
+                      canvas.mpl_connect("motion_notify_event", self._on_motion),
+                      canvas.mpl_connect("button_release_event", self._on_release)]
+        self.widget = widgets.VBox([canvas, self.readout])
+        self.readout.value = ("<div style='font-family:monospace;font-size:13px'>Click or drag a target in any "
+                              "panel: every solver starts from the same θ₀.</div>")
+        if target is not None:
+            self.solve_to(target)
+
+    # ------------------------------------------------------------------ actions
+    def solve_to(self, xy: ArrayLike) -> dict[str, IKResult]:
+        """Run every solver from ``q0`` to the tip position ``xy`` and show the answers."""
+        xy = as_float_array(xy, "xy", last_dim=2)
+        if xy.ndim != 1:
+            raise ValueError(f"xy must have shape (2,), got {xy.shape}")
+        lines = []
+        for k, (name, solver) in enumerate(self.solvers.items()):
+            res = solver(self.arm, xy, self.q0.copy())
+            self.results[name] = res
+            self.arm_artists[k].update(res.q)
+            self.targets[k].set_data([xy[0]], [xy[1]])
+            caption = self._caption(name, res)
+            self.captions[k].set_text(caption)
+            lines.append(caption.replace("\n", " · "))
+        self.readout.value = ("<div style='font-family:monospace;font-size:13px'>"
+                              f"target ({xy[0]:.2f}, {xy[1]:.2f}) from θ₀ = ("
+                              + ", ".join(f"{np.degrees(v):.0f}°" for v in self.q0) + ")<br>"
+                              + "<br>".join(lines) + "</div>")
+        self.redraw()
+        return dict(self.results)
+
+    def _caption(self, name: str, res: IKResult) -> str:
+        tip_err = float(res.residual)
+        head = f"{name}: {res.reason}" if res.reason != "converged" else f"{name}: converged"
+        text = f"{head}\n{int(res.iterations)} iterations, ‖F‖ {tip_err:.0e}"
+        if self.bounds is not None:
+            out = _limit_violation(np.asarray(res.q), self.bounds)
+            text += "\nlimits kept" if out <= 1e-9 else f"\nlimits broken by {np.degrees(out):.0f}°"
+        return text
+
+    # ------------------------------------------------------------------ mouse
+    def _on_press(self, event) -> None:
+        if event.inaxes in self.axes and event.xdata is not None and event.button in (MouseButton.LEFT, 1, None):
+            self._dragging = True
+            self.solve_to((event.xdata, event.ydata))
+
+    def _on_motion(self, event) -> None:
+        if self._dragging and event.inaxes in self.axes and event.xdata is not None:
+            self.solve_to((event.xdata, event.ydata))
+
+    def _on_release(self, event) -> None:
+        self._dragging = False
+
+
+# ---------------------------------------------------------------------------- secondary gain
+@dataclass(frozen=True)
+class SecondaryRun:
+    """One run of a path follower with a null-space secondary task, as the explorer draws it.
+
+    Attributes
+    ----------
+    t : numpy.ndarray, shape (K,)
+        Times (s).
+    q : numpy.ndarray, shape (K, n)
+        Joint angles along the run.
+    primary_error : numpy.ndarray, shape (K,)
+        Tip error ‖x − x_d‖ (m) at every time.
+    secondary : numpy.ndarray, shape (K,)
+        The secondary objective H(θ) at every time.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    primary_error: np.ndarray
+    secondary: np.ndarray
+
+
+_ERROR_FLOOR = 1e-16
+
+
+class SecondaryGainExplorer(Explorer):
+    """A slider sets the secondary-task gain k_0; the run along the path is redrawn in place.
+
+    Left: the arm at a few instants (a strobe) and the tip's path. Right: the primary error
+    ‖x − x_d‖ over time (log axis: it should not change with k_0) and the secondary objective
+    H(θ(t)) (it should improve faster with a larger k_0).
+
+    Parameters
+    ----------
+    arm : PlanarArm
+    run : callable
+        ``run(k_0) -> SecondaryRun``.
+    gains : (float, float)
+        Slider range of k_0 (≥ 0).
+    gain : float
+        Initial k_0.
+    objective : str
+        Axis label of the secondary objective, e.g. ``"manipulability w(θ)"``.
+    strobe : int
+        How many arms are drawn along the run.
+    figsize : (float, float)
+
+    Attributes
+    ----------
+    slider : ipywidgets.FloatSlider
+    current : SecondaryRun
+    readout : ipywidgets.HTML
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ikcourse import PlanarArm
+    >>> arm = PlanarArm([1.0, 1.0, 1.0])
+    >>> def run(k):          # a toy run: the arm turns its last joint at rate k, the tip error stays 0
+    ...     t = np.linspace(0.0, 1.0, 11)
+    ...     q = np.stack([np.zeros(11), np.ones(11), k * t], axis=-1)
+    ...     return SecondaryRun(t, q, np.zeros(11), k * t)
+    >>> ex = SecondaryGainExplorer(arm, run, gains=(0.0, 2.0), gain=1.0, objective="H")
+    >>> ex.slider.value = 2.0
+    >>> float(ex.secondary_line.get_ydata()[-1])
+    2.0
+    """
+
+    def __init__(self, arm: PlanarArm, run: Callable[[float], SecondaryRun], *,
+                 gains: tuple[float, float] = (0.0, 5.0), gain: float = 1.0,
+                 objective: str = "secondary objective H(θ)", strobe: int = 5,
+                 figsize: tuple[float, float] = (11.0, 3.8)) -> None:
+        if not isinstance(arm, PlanarArm):
+            raise ValueError(f"arm must be a PlanarArm, got {arm!r}")
+        if not callable(run):
+            raise ValueError("run must be a callable run(gain) -> SecondaryRun")
+        lo = positive_float(gains[0], "gains[0]", allow_zero=True)
+        hi = positive_float(gains[1], "gains[1]")
+        if not lo < hi:
+            raise ValueError(f"gains must be (low, high) with low < high, got {gains!r}")
+        gain = positive_float(gain, "gain", allow_zero=True)
+        if not lo <= gain <= hi:
+            raise ValueError(f"gain must lie in gains {gains!r}, got {gain!r}")
+        if not isinstance(strobe, int) or strobe < 2:
+            raise ValueError(f"strobe must be an integer >= 2, got {strobe!r}")
+        self.arm, self.run = arm, run
+        self.figure = make_figure(figsize)
+        self.ax_arm, self.ax_err, self.ax_sec = self.figure.subplots(1, 3, width_ratios=(1.0, 1.0, 1.0))
+        # axis limits fixed from the two ends of the slider, so a move only blits
+        ends = [self._checked(run(g)) for g in (lo, hi)]
+        first = self._checked(run(gain))
+        self._fixed_limits(ends + [first])
+
+        setup_workspace_axes(self.ax_arm, arm, margin=0.08)
+        draw_workspace(self.ax_arm, arm, label=None)
+        self.ax_arm.set_title("the arm along the path", fontsize=10)
+        alphas = np.linspace(0.25, 1.0, strobe)
+        self.strobe = [ArmArtist(self.ax_arm, arm, first.q[0], alpha=a, linewidth=2.5) for a in alphas]
+        (self.tip_path,) = self.ax_arm.plot([], [], "-", color=COLORS["tip"], lw=2, zorder=6, label="tip")
+        self.ax_err.set_yscale("log")
+        self.ax_err.set(xlabel="t (s)", ylabel="primary error ‖x − x_d‖ (m)", title="primary task")
+        self.ax_sec.set(xlabel="t (s)", ylabel=objective, title="secondary task")
+        for ax in (self.ax_err, self.ax_sec):
+            ax.grid(True, lw=0.5, alpha=0.4)
+        (self.error_zero,) = self.ax_err.plot(first.t, np.maximum(ends[0].primary_error, _ERROR_FLOOR), ":",
+                                              color="0.5", lw=1.5, label=f"k₀ = {lo:g}")
+        (self.secondary_zero,) = self.ax_sec.plot(first.t, ends[0].secondary, ":", color="0.5", lw=1.5,
+                                                  label=f"k₀ = {lo:g}")
+        (self.error_line,) = self.ax_err.plot([], [], color=COLORS["arm"], lw=2, label="k₀ (slider)")
+        (self.secondary_line,) = self.ax_sec.plot([], [], color=COLORS["arm_alt"], lw=2, label="k₀ (slider)")
+        self.ax_err.legend(fontsize=8, loc="lower right")
+        self.ax_sec.legend(fontsize=8, loc="best")
+        self.animate(*[a for art in self.strobe for a in art.artists], self.tip_path, self.error_line,
+                     self.secondary_line)
+
+        self.slider = widgets.FloatSlider(value=gain, min=lo, max=hi, step=(hi - lo) / 50, description="k₀",
+                                          readout_format=".2f", continuous_update=False,
+                                          layout=widgets.Layout(width="360px"))
+        self.readout = widgets.HTML(layout=widgets.Layout(width="480px"))
+        self.slider.observe(self._on_change, names="value")
+        self.widget = widgets.VBox([self.figure.canvas,
+                                    widgets.HBox([self.slider, self.readout],
+                                                 layout=widgets.Layout(align_items="center"))])
+        self._show(first)
+
+    @staticmethod
+    def _checked(run: SecondaryRun) -> SecondaryRun:
+        if not isinstance(run, SecondaryRun):
+            raise ValueError(f"run(gain) must return a SecondaryRun, got {type(run).__name__}")
+        return run
+
+    def _fixed_limits(self, runs: list[SecondaryRun]) -> None:
+        t = np.concatenate([r.t for r in runs])
+        err = np.maximum(np.concatenate([r.primary_error for r in runs]), _ERROR_FLOOR)
+        sec = np.concatenate([r.secondary for r in runs])
+        self.ax_err.set_xlim(t.min(), t.max())
+        self.ax_sec.set_xlim(t.min(), t.max())
+        self.ax_err.set_ylim(min(err.min() / 3, 1e-9), max(err.max() * 30, 1e-3))
+        pad = 0.08 * (np.ptp(sec) or 1.0)
+        self.ax_sec.set_ylim(sec.min() - pad, sec.max() + pad)
+
+    def _on_change(self, change=None) -> None:
+        self._show(self._checked(self.run(float(self.slider.value))))
+
+    def _update(self) -> None:
+        self._on_change()
+
+    def _show(self, run: SecondaryRun) -> None:
+        self.current = run
+        picks = np.linspace(0, len(run.t) - 1, len(self.strobe)).round().astype(int)
+        for art, i in zip(self.strobe, picks):
+            art.update(run.q[i])
+        tips = self.arm.fk(run.q)
+        self.tip_path.set_data(tips[:, 0], tips[:, 1])
+        self.error_line.set_data(run.t, np.maximum(run.primary_error, _ERROR_FLOOR))
+        self.secondary_line.set_data(run.t, run.secondary)
+        gain = float(self.slider.value)
+        self.readout.value = ("<div style='font-family:monospace;font-size:13px'>"
+                              f"k₀ = {gain:.2f}: max tip error {run.primary_error.max():.1e} m<br>"
+                              f"H from {run.secondary[0]:.3f} to {run.secondary[-1]:.3f}</div>")
+        self.redraw()
