@@ -1,0 +1,159 @@
+"""Notebook 10's explorers, driven headlessly: synthetic clicks and drags, slider moves, blitting."""
+
+import numpy as np
+import pytest
+from matplotlib.backend_bases import MouseButton, MouseEvent
+
+from ikcourse import PlanarArm, solve
+from ikcourse.widgets.practice import SecondaryGainExplorer, SecondaryRun, SolverGallery
+
+ARM = PlanarArm([2.0, 1.0, 1.0])
+Q0 = np.array([0.3, 0.3, 0.3])
+LIMITS = np.array([[-np.pi, np.pi], [-1.0, 1.0], [-1.0, 1.0]])
+
+
+def _lm(arm, target, q0):
+    return solve(arm, target, q0, method="lm", tol=1e-9, max_iter=100)
+
+
+def _limited(arm, target, q0):
+    return solve(arm, target, q0, method="lm", tol=1e-9, max_iter=100, bounds=LIMITS)
+
+
+def _dls(arm, target, q0):
+    return solve(arm, target, q0, method="dls", damping=0.2, tol=1e-9, max_iter=400)
+
+
+def _gallery(**kw):
+    return SolverGallery(ARM, {"LM": _lm, "DLS": _dls, "LM in limits": _limited}, Q0, bounds=LIMITS, **kw)
+
+
+def mouse(ex, kind, ax, x, y, button=MouseButton.LEFT):
+    canvas = ex.figure.canvas
+    px, py = ax.transData.transform((x, y))
+    canvas.callbacks.process(kind, MouseEvent(kind, canvas, px, py, button=button))
+
+
+def test_a_click_solves_in_every_panel_from_the_same_start():
+    ex = _gallery()
+    ex.figure.canvas.draw()
+    n_lines = [len(ax.lines) for ax in ex.axes]
+    mouse(ex, "button_press_event", ex.axes[1], -1.0, 2.5)          # any panel sets the target
+    mouse(ex, "button_release_event", ex.axes[1], -1.0, 2.5)
+    assert set(ex.results) == {"LM", "DLS", "LM in limits"}
+    target = ex.targets[0].get_xydata()[0]
+    np.testing.assert_allclose(target, [-1.0, 2.5], atol=0.03)       # pixel precision
+    for k, (name, res) in enumerate(ex.results.items()):
+        # the same answer as the solver run by hand from q0: every solver started at Q0
+        again = ex.solvers[name](ARM, target, Q0)
+        np.testing.assert_allclose(res.q, again.q, atol=1e-12)
+        np.testing.assert_allclose(ex.arm_artists[k].links.get_xydata(), ARM.joint_positions(res.q), atol=1e-12)
+        np.testing.assert_allclose(ex.targets[k].get_xydata()[0], target)
+        assert f"{int(res.iterations)} iterations" in ex.captions[k].get_text()
+    assert ex.results["LM"].success and np.linalg.norm(ARM.fk(ex.results["LM"].q) - target) <= 1e-9
+    assert "LM: converged" in ex.captions[0].get_text() and "LM: converged" in ex.readout.value
+    assert [len(ax.lines) for ax in ex.axes] == n_lines              # artists moved, none added
+
+
+def test_the_captions_report_the_joint_limits():
+    ex = _gallery()
+    res = ex.solve_to((-1.0, 2.5))
+    free, limited = res["LM"], res["LM in limits"]
+    inside = lambda q: bool(np.all((LIMITS[:, 0] <= q) & (q <= LIMITS[:, 1])))
+    assert inside(limited.q) and "limits kept" in ex.captions[2].get_text()
+    expected = "limits kept" if inside(free.q) else "limits broken by"
+    assert expected in ex.captions[0].get_text()
+
+
+def test_a_drag_follows_the_mouse_and_stops_at_release():
+    ex = _gallery()
+    ex.figure.canvas.draw()
+    ax = ex.axes[0]
+    mouse(ex, "button_press_event", ax, 1.0, 2.0)
+    first = ex.results["LM"].q.copy()
+    mouse(ex, "motion_notify_event", ax, 2.0, 1.5)
+    np.testing.assert_allclose(ex.targets[0].get_xydata()[0], [2.0, 1.5], atol=0.03)
+    assert not np.allclose(ex.results["LM"].q, first)
+    mouse(ex, "button_release_event", ax, 2.0, 1.5)
+    moved = ex.results["LM"].q.copy()
+    mouse(ex, "motion_notify_event", ax, -2.0, -1.0)                # no button held: nothing happens
+    np.testing.assert_array_equal(ex.results["LM"].q, moved)
+
+
+def test_gallery_moves_are_blitted_after_the_first_draw():
+    ex = _gallery(target=(1.0, 2.0))
+    canvas = ex.figure.canvas
+    draws = []
+    canvas.mpl_connect("draw_event", lambda event: draws.append(event))
+    canvas.draw()
+    before = np.asarray(canvas.buffer_rgba()).copy()
+    ex.solve_to((-2.0, -1.0))
+    assert len(draws) == 1 and not np.array_equal(before, np.asarray(canvas.buffer_rgba()))
+
+
+def test_gallery_rejects_bad_input():
+    with pytest.raises(ValueError, match="arm"):
+        SolverGallery([2.0, 1.0], {"LM": _lm}, Q0)
+    with pytest.raises(ValueError, match="solvers"):
+        SolverGallery(ARM, {}, Q0)
+    with pytest.raises(ValueError, match="solvers"):
+        SolverGallery(ARM, {"LM": 3}, Q0)
+    with pytest.raises(ValueError, match="q0"):
+        SolverGallery(ARM, {"LM": _lm}, [0.0, np.nan, 0.0])
+    with pytest.raises(ValueError, match="bounds"):
+        SolverGallery(ARM, {"LM": _lm}, Q0, bounds=[[0, 1]])
+    with pytest.raises(ValueError, match="xy"):
+        _gallery().solve_to((1.0, 2.0, 3.0))
+
+
+# ---------------------------------------------------------------------------- secondary gain
+def _toy_run(k):
+    """The last joint turns at rate k; the tip error is 1e-12; H = k t."""
+    t = np.linspace(0.0, 2.0, 21)
+    q = np.stack([np.zeros_like(t), np.ones_like(t), k * t], axis=-1)
+    return SecondaryRun(t, q, np.full_like(t, 1e-12), k * t)
+
+
+def test_the_slider_reruns_and_redraws_in_place():
+    calls = []
+    ex = SecondaryGainExplorer(ARM, lambda k: calls.append(k) or _toy_run(k), gains=(0.0, 4.0), gain=1.0,
+                               objective="H (toy)")
+    assert calls[:2] == [0.0, 4.0] and calls[-1] == 1.0              # both ends fix the axes, then the start
+    n_lines = sum(len(a.lines) for a in (ex.ax_arm, ex.ax_err, ex.ax_sec))
+    ex.slider.value = 3.0
+    assert calls[-1] == 3.0
+    np.testing.assert_allclose(ex.secondary_line.get_ydata(), 3.0 * ex.current.t)
+    np.testing.assert_allclose(ex.error_line.get_ydata(), 1e-12)
+    last = ex.strobe[-1]
+    np.testing.assert_allclose(last.links.get_xydata(), ARM.joint_positions(ex.current.q[-1]), atol=1e-12)
+    np.testing.assert_allclose(ex.tip_path.get_xydata(), ARM.fk(ex.current.q), atol=1e-12)
+    assert "k₀ = 3.00" in ex.readout.value and "H from 0.000 to 6.000" in ex.readout.value
+    assert sum(len(a.lines) for a in (ex.ax_arm, ex.ax_err, ex.ax_sec)) == n_lines
+    # the axes were sized for the whole slider range: the largest gain's curve fits
+    assert ex.ax_sec.get_ylim()[1] >= 8.0 and ex.ax_err.get_yscale() == "log"
+
+
+def test_secondary_moves_are_blitted():
+    ex = SecondaryGainExplorer(ARM, _toy_run, gains=(0.0, 4.0), gain=1.0)
+    canvas = ex.figure.canvas
+    draws = []
+    canvas.mpl_connect("draw_event", lambda event: draws.append(event))
+    canvas.draw()
+    before = np.asarray(canvas.buffer_rgba()).copy()
+    ex.slider.value = 4.0
+    assert len(draws) == 1 and not np.array_equal(before, np.asarray(canvas.buffer_rgba()))
+
+
+def test_secondary_explorer_rejects_bad_input():
+    with pytest.raises(ValueError, match="arm"):
+        SecondaryGainExplorer("arm", _toy_run)
+    with pytest.raises(ValueError, match="run"):
+        SecondaryGainExplorer(ARM, 3)
+    with pytest.raises(ValueError, match="gains"):
+        SecondaryGainExplorer(ARM, _toy_run, gains=(2.0, 1.0), gain=1.5)
+    with pytest.raises(ValueError, match="gain"):
+        SecondaryGainExplorer(ARM, _toy_run, gains=(0.0, 1.0), gain=2.0)
+    with pytest.raises(ValueError, match="SecondaryRun"):
+        SecondaryGainExplorer(ARM, lambda k: None, gains=(0.0, 1.0), gain=0.5)
+    with pytest.raises(ValueError, match="strobe"):
+        SecondaryGainExplorer(ARM, _toy_run, strobe=1)
