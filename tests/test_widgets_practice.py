@@ -51,7 +51,9 @@ def test_a_click_solves_in_every_panel_from_the_same_start():
         np.testing.assert_allclose(ex.targets[k].get_xydata()[0], target)
         assert f"{int(res.iterations)} iterations" in ex.captions[k].get_text()
     assert ex.results["LM"].success and np.linalg.norm(ARM.fk(ex.results["LM"].q) - target) <= 1e-9
-    assert "LM: converged" in ex.captions[0].get_text() and "LM: converged" in ex.readout.value
+    assert "LM: converged" in ex.captions[0].get_text()
+    fewest = min(ex.results, key=lambda m: (not ex.results[m].success, ex.results[m].iterations))
+    assert f"target ({target[0]:.2f}, {target[1]:.2f})" in ex.readout.value and f"fewest iterations {fewest}" in ex.readout.value
     assert [len(ax.lines) for ax in ex.axes] == n_lines              # artists moved, none added
 
 

@@ -139,19 +139,17 @@ class SolverGallery(Explorer):
         xy = as_float_array(xy, "xy", last_dim=2)
         if xy.ndim != 1:
             raise ValueError(f"xy must have shape (2,), got {xy.shape}")
-        lines = []
         for k, (name, solver) in enumerate(self.solvers.items()):
             res = solver(self.arm, xy, self.q0.copy())
             self.results[name] = res
             self.arm_artists[k].update(res.q)
             self.targets[k].set_data([xy[0]], [xy[1]])
-            caption = self._caption(name, res)
-            self.captions[k].set_text(caption)
-            lines.append(caption.replace("\n", " · "))
+            self.captions[k].set_text(self._caption(name, res))
+        best = min(self.results, key=lambda m: (not bool(self.results[m].success), int(self.results[m].iterations)))
         self.readout.value = ("<div style='font-family:monospace;font-size:13px'>"
                               f"target ({xy[0]:.2f}, {xy[1]:.2f}) from θ₀ = ("
-                              + ", ".join(f"{np.degrees(v):.0f}°" for v in self.q0) + ")<br>"
-                              + "<br>".join(lines) + "</div>")
+                              + ", ".join(f"{np.degrees(v):.0f}°" for v in self.q0) + f"): fewest iterations {best}"
+                              + "</div>")
         self.redraw()
         return dict(self.results)
 
