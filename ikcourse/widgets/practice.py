@@ -24,13 +24,13 @@ import numpy as np
 from matplotlib.backend_bases import MouseButton
 from numpy.typing import ArrayLike
 
-from ikcourse._validate import as_float_array, positive_float
+from ikcourse._validate import as_float_array, positive_float, positive_int
 from ikcourse.arm import PlanarArm
 from ikcourse.plotting import COLORS, ArmArtist, draw_workspace, setup_workspace_axes
 from ikcourse.solvers import IKResult
 from ikcourse.widgets.base import Explorer, make_figure
 
-__all__ = ["SecondaryGainExplorer", "SecondaryRun", "SolverGallery"]
+__all__ = ["SecondaryGainExplorer", "SecondaryRun", "SolverGallery", "qp_solver"]
 
 #: A solver of the gallery: ``solver(arm, target (2,), q0 (n,)) -> IKResult``.
 Solver = Callable[[PlanarArm, np.ndarray, np.ndarray], IKResult]
@@ -174,6 +174,78 @@ class SolverGallery(Explorer):
 
     def _on_release(self, event) -> None:
         self._dragging = False
+
+
+def qp_solver(bounds: ArrayLike, *, step: float = 0.5, tol: float = 1e-9, max_iter: int = 100) -> Solver:
+    """A gallery solver: differential IK as a QP, iterated to a fixed target inside the limits.
+
+    Each iteration is one QP step of :func:`ikcourse.diffik.qp_rates` with Δt = 1 and the
+    velocity ``v = −F(θ)`` (aim at the target from where the tip is), the joint limits as
+    bounds and ``|Δθ_i| ≤ step`` as the speed limit: a projected, damped Gauss-Newton step in
+    a box, so every iterate keeps the limits. It stops at ‖F‖ ≤ ``tol`` ("converged"), after
+    ``max_iter`` iterations ("max_iter"), or when a step no longer moves ("limits" if a joint
+    is on a limit, else "stalled").
+
+    Parameters
+    ----------
+    bounds : array_like, shape (n, 2)
+        Joint limits (radians).
+    step : float
+        The largest change of a joint per iteration (radians).
+    tol : float
+    max_iter : int
+
+    Returns
+    -------
+    callable
+        ``solver(arm, target (2,), q0 (n,)) -> IKResult`` (``method`` "qp").
+
+    Examples
+    --------
+    >>> from ikcourse import PlanarArm
+    >>> arm = PlanarArm([2.0, 1.0, 1.0])
+    >>> limits = [[-3.0, 3.0], [-0.2, 2.0], [-1.2, 0.8]]
+    >>> res = qp_solver(limits)(arm, np.array([1.0, 2.0]), np.array([0.3, 0.3, 0.3]))
+    >>> res.success, bool(np.all((res.q >= [-3.0, -0.2, -1.2]) & (res.q <= [3.0, 2.0, 0.8])))
+    (True, True)
+    """
+    limits = as_float_array(bounds, "bounds", last_dim=2)
+    if limits.ndim != 2 or np.any(limits[:, 0] > limits[:, 1]):
+        raise ValueError(f"bounds must have shape (n, 2) with lower <= upper, got {limits.tolist()}")
+    step = positive_float(step, "step")
+    tol = positive_float(tol, "tol")
+    max_iter = positive_int(max_iter, "max_iter")
+
+    def run(arm: PlanarArm, target: np.ndarray, q0: np.ndarray) -> IKResult:
+        from ikcourse.diffik import qp_rates       # the QP solver is imported when first used
+
+        if limits.shape[0] != arm.n:
+            raise ValueError(f"bounds must have shape ({arm.n}, 2), got {limits.shape}")
+        q = np.clip(np.asarray(q0, dtype=float), limits[:, 0], limits[:, 1])
+        history, errors = [q], []
+        reason = "max_iter"
+        for _ in range(max_iter + 1):
+            F = arm.residual(q, target)
+            errors.append(float(np.linalg.norm(F)))
+            if errors[-1] <= tol:
+                reason = "converged"
+                break
+            if len(history) > max_iter:
+                break
+            dq = qp_rates(arm.jacobian(q), -F, q, 1.0, bounds=limits, qdot_max=step)
+            if np.max(np.abs(dq)) <= 1e-15 * max(1.0, float(np.max(np.abs(q)))):
+                on_limit = np.any(np.isclose(q, limits[:, 0]) | np.isclose(q, limits[:, 1]))
+                reason = "limits" if on_limit else "stalled"
+                break
+            q = np.clip(q + dq, limits[:, 0], limits[:, 1])
+            history.append(q)
+        H = np.array(history)
+        residual = errors[-1]
+        return IKResult(q=q, success=reason == "converged", iterations=len(history) - 1, residual=residual,
+                        reason=reason, history=H, errors=np.array(errors[:len(history)]),
+                        reached=np.asarray(target, dtype=float) + arm.residual(q, target),
+                        method="qp", tol=tol)
+    return run
 
 
 # ---------------------------------------------------------------------------- secondary gain
