@@ -4,7 +4,8 @@
    (not "Error displaying widget", not a text repr) and a real drag of a slider changes the
    readout and the figure;
 2. the click-to-target notebook (06): a real click on its ipympl canvas changes the figure
-   (skipped, saying so, while that notebook does not exist);
+   (skipped, saying so, while that notebook does not exist); the same for notebook 10's solver
+   gallery (a click sets the target of every solver) and its secondary-gain slider;
 3. the live slideshow (jupyterlab-slideshow) of notebook 01: a slide renders, and a slider on
    a slide renders and responds to a real mouse drag;
 4. every static deck (tools/slides.py) at 1280x720, offline: no slide's content overflows.
@@ -41,6 +42,7 @@ SHOTS = ROOT / "build" / "screenshots"
 NOTEBOOKS = nbtools.notebook_paths()
 NB01 = "01_two_worlds.ipynb"
 NB06 = "06_newton_raphson.ipynb"
+NB10 = "10_ik_in_practice.ipynb"
 
 
 # ---------------------------------------------------------------------------- fixtures
@@ -188,6 +190,35 @@ def test_click_to_target_canvas_responds_to_a_real_click(browser, lab):
                 page.screenshot(path=SHOTS / "lab_06_after_click.png")
                 break
         assert changed, "a real click on notebook 06's ipympl canvases changed none of them"
+        assert blocked == [], f"requests to the outside world: {blocked[:5]}"
+    finally:
+        close_notebook(page)
+
+
+def test_practice_explorers_respond_to_a_real_click_and_drag(browser, lab):
+    """Notebook 10: a click in the solver gallery re-solves every panel; the k0 slider re-runs the path."""
+    if not any(p.name == NB10 for p in NOTEBOOKS):
+        pytest.skip(f"notebooks/{NB10} does not exist yet")
+    page, blocked, errors = open_notebook(browser, lab, NB10)
+    try:
+        assert_widgets_rendered(page, ".jp-Notebook")
+        figures = page.locator(".jp-Notebook .jupyter-matplotlib")
+        assert figures.count() >= 2, "notebook 10 should show two ipympl explorers"
+        gallery = figures.last                     # the solver gallery is the last explorer
+        gallery.scroll_into_view_if_needed()
+        canvas = gallery.locator("canvas").last
+        box = canvas.bounding_box()
+        before = settled_image(gallery)
+        page.mouse.click(box["x"] + box["width"] * 0.10, box["y"] + box["height"] * 0.30)
+        wait_changed(lambda: canvas_image(gallery), before, "the solver gallery after a click")
+        page.screenshot(path=SHOTS / "lab_10_gallery_after_click.png")
+        secondary = figures.first
+        secondary.scroll_into_view_if_needed()
+        before = settled_image(secondary)
+        slider = page.locator(".jp-Notebook .widget-slider").first
+        drag_slider(page, slider, 60)
+        wait_changed(lambda: canvas_image(secondary), before, "the secondary-gain explorer after a drag")
+        page.screenshot(path=SHOTS / "lab_10_secondary_after_drag.png")
         assert blocked == [], f"requests to the outside world: {blocked[:5]}"
     finally:
         close_notebook(page)

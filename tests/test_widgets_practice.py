@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from matplotlib.backend_bases import MouseButton, MouseEvent
 
-from ikcourse import PlanarArm, solve
+from ikcourse import IKResult, PlanarArm, solve
 from ikcourse.widgets.practice import SecondaryGainExplorer, SecondaryRun, SolverGallery
 
 ARM = PlanarArm([2.0, 1.0, 1.0])
@@ -63,8 +63,22 @@ def test_the_captions_report_the_joint_limits():
     free, limited = res["LM"], res["LM in limits"]
     inside = lambda q: bool(np.all((LIMITS[:, 0] <= q) & (q <= LIMITS[:, 1])))
     assert inside(limited.q) and "limits kept" in ex.captions[2].get_text()
-    expected = "limits kept" if inside(free.q) else "limits broken by"
+    wrapped = (free.q + np.pi) % (2 * np.pi) - np.pi                    # LIMITS span less than a turn
+    expected = "limits kept" if inside(wrapped) else "limits broken by"
     assert expected in ex.captions[0].get_text()
+
+
+def test_limits_are_judged_modulo_whole_turns():
+    ex = _gallery()
+    q = np.array([2 * np.pi + 0.1, 0.5 - 2 * np.pi, 0.2])              # inside, two joints a turn away
+    fake = lambda arm, t, q0: IKResult(q=q.copy(), success=True, iterations=0, residual=0.0, reason="converged",
+                                        history=None, errors=None, reached=arm.fk(q))
+    ex.solvers = {"LM": fake, "DLS": fake, "LM in limits": fake}
+    ex.solve_to(ARM.fk(q))
+    assert all("limits kept" in c.get_text() for c in ex.captions)
+    q[1] = 1.5                                                           # 0.5 rad past its upper limit 1
+    ex.solve_to(ARM.fk(q))
+    assert "limits broken by 29°" in ex.captions[0].get_text()
 
 
 def test_a_drag_follows_the_mouse_and_stops_at_release():

@@ -39,10 +39,23 @@ _PANEL_COLORS = (COLORS["arm"], COLORS["arm_alt"], COLORS["ok"], "#555555", COLO
 
 
 def _limit_violation(q: np.ndarray, bounds: np.ndarray | None) -> float:
-    """How far (rad) ``q`` lies outside ``bounds`` (0 inside)."""
+    """How far (rad) the joint angles ``q`` lie outside ``bounds``, modulo whole turns (0 inside).
+
+    A solver may return θ + 2πk for a joint: the same configuration, so the excess of joint i is
+    that of the representative θ_i + 2πk nearest its interval.
+
+    Examples
+    --------
+    >>> lim = np.array([[-0.5, 0.5], [-0.5, 0.5]])
+    >>> round(_limit_violation(np.array([2 * np.pi + 0.2, 0.7]), lim), 6)
+    0.2
+    """
     if bounds is None:
         return 0.0
-    return float(np.max(np.maximum(bounds[:, 0] - q, 0.0) + np.maximum(q - bounds[:, 1], 0.0)))
+    lo, hi = bounds[:, 0], bounds[:, 1]
+    shifted = q + 2 * np.pi * np.arange(-3, 4)[:, None]            # representatives within 3 turns
+    excess = np.maximum(lo - shifted, 0.0) + np.maximum(shifted - hi, 0.0)
+    return float(np.max(np.min(excess, axis=0)))
 
 
 class SolverGallery(Explorer):
@@ -61,7 +74,8 @@ class SolverGallery(Explorer):
     q0 : array_like, shape (n,)
         The common start.
     bounds : array_like, shape (n, 2), optional
-        Joint limits, only to report violations in the captions (the solvers enforce their own).
+        Joint limits, only to report violations in the captions (the solvers enforce their own),
+        modulo whole turns: θ + 2πk is the same configuration.
     target : array_like, shape (2,), optional
         Solved once at construction.
     figsize : (float, float)
@@ -88,7 +102,7 @@ class SolverGallery(Explorer):
 
     def __init__(self, arm: PlanarArm, solvers: Mapping[str, Solver], q0: ArrayLike, *,
                  bounds: ArrayLike | None = None, target: ArrayLike | None = None,
-                 figsize: tuple[float, float] = (12.0, 3.6)) -> None:
+                 figsize: tuple[float, float] = (10.5, 3.3)) -> None:
         if not isinstance(arm, PlanarArm):
             raise ValueError(f"arm must be a PlanarArm, got {arm!r}")
         if not isinstance(solvers, Mapping) or not 1 <= len(solvers) <= len(_PANEL_COLORS):
