@@ -203,7 +203,7 @@ def test_practice_explorers_respond_to_a_real_click_and_drag(browser, lab):
     try:
         assert_widgets_rendered(page, ".jp-Notebook")
         figures = page.locator(".jp-Notebook .jupyter-matplotlib")
-        assert figures.count() >= 2, "notebook 10 should show two ipympl explorers"
+        assert figures.count() >= 3, "notebook 10 should show three ipympl explorers"
         gallery = figures.last                     # the solver gallery is the last explorer
         gallery.scroll_into_view_if_needed()
         canvas = gallery.locator("canvas").last
@@ -212,10 +212,11 @@ def test_practice_explorers_respond_to_a_real_click_and_drag(browser, lab):
         page.mouse.click(box["x"] + box["width"] * 0.10, box["y"] + box["height"] * 0.30)
         wait_changed(lambda: canvas_image(gallery), before, "the solver gallery after a click")
         page.screenshot(path=SHOTS / "lab_10_gallery_after_click.png")
-        secondary = figures.first
+        slider = page.locator(".jp-Notebook .widget-slider", has_text="k₀").first
+        secondary = page.locator(".jp-Notebook .jp-OutputArea-output",
+                                 has=page.locator(".widget-slider", has_text="k₀")).locator(".jupyter-matplotlib").first
         secondary.scroll_into_view_if_needed()
         before = settled_image(secondary)
-        slider = page.locator(".jp-Notebook .widget-slider").first
         drag_slider(page, slider, 60)
         wait_changed(lambda: canvas_image(secondary), before, "the secondary-gain explorer after a drag")
         page.screenshot(path=SHOTS / "lab_10_secondary_after_drag.png")
