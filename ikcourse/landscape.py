@@ -47,6 +47,10 @@ class Landscape:
         return np.stack([self.theta_i[cols], self.theta_j[rows]], axis=-1)
 
 
+#: Joint angles per block of the landscape's grid (about 0.5 MB of them).
+_BLOCK = 65_536
+
+
 def residual_landscape(arm: PlanarArm, target: ArrayLike, resolution: int = 200,
                        joints: tuple[int, int] = (0, 1), q_fixed: ArrayLike | None = None,
                        span: tuple[float, float] = (-np.pi, np.pi)) -> Landscape:
@@ -96,8 +100,14 @@ def residual_landscape(arm: PlanarArm, target: ArrayLike, resolution: int = 200,
         raise ValueError(f"span must be (low, high) with low < high, got {span!r}")
     base = np.zeros(arm.n) if q_fixed is None else as_float_array(q_fixed, "q_fixed", last_dim=arm.n)
     grid = np.linspace(lo, hi, resolution)
-    q = np.broadcast_to(base, (resolution, resolution, arm.n)).copy()
-    q[..., i] = grid[None, :]
-    q[..., j] = grid[:, None]
-    norm = np.linalg.norm(arm.residual(q, target), axis=-1)
+    norm = np.empty((resolution, resolution))
+    # A block of rows at a time: FK's temporaries stay a few MB for a 500 x 500 grid (a kernel's
+    # peak memory), and the values are the same bits (FK gives the same bits in any batch).
+    rows = max(1, _BLOCK // (resolution * arm.n))
+    for start in range(0, resolution, rows):
+        block = grid[start:start + rows]
+        q = np.broadcast_to(base, (block.size, resolution, arm.n)).copy()
+        q[..., i] = grid[None, :]
+        q[..., j] = block[:, None]
+        norm[start:start + rows] = np.linalg.norm(arm.residual(q, target), axis=-1)
     return Landscape(theta_i=grid, theta_j=grid.copy(), norm=norm, joints=(i, j))

@@ -53,18 +53,23 @@ class LineSearchResult:
         length down to ``min_step`` decreased ‖F‖ enough) or ``"max_iter"``.
     iterations : ndarray of int, shape (...)
         Newton steps taken.
-    errors : ndarray, shape (iterations_max + 1, ...)
-        ‖F‖ at every iterate (the last value repeated once a problem has stopped).
-    steps : ndarray, shape (iterations_max, ...)
-        The accepted step length η of every iteration (NaN once a problem has stopped).
+    residual : ndarray, shape (...)
+        ‖F(q)‖ at the last iterate.
+    errors : ndarray, shape (iterations_max + 1, ...), or None
+        ‖F‖ at every iterate (the last value repeated once a problem has stopped); None when
+        called with ``history=False``.
+    steps : ndarray, shape (iterations_max, ...), or None
+        The accepted step length η of every iteration (NaN once a problem has stopped); None
+        when called with ``history=False``.
     """
 
     q: np.ndarray
     success: np.ndarray
     reason: np.ndarray
     iterations: np.ndarray
-    errors: np.ndarray
-    steps: np.ndarray
+    residual: np.ndarray
+    errors: np.ndarray | None
+    steps: np.ndarray | None
 
 
 def descent_slope(arm, q: ArrayLike, target: ArrayLike) -> np.ndarray:
@@ -105,7 +110,7 @@ def descent_slope(arm, q: ArrayLike, target: ArrayLike) -> np.ndarray:
 def newton_line_search(arm, target: ArrayLike, q0: ArrayLike, *, tol: float = 1e-12,
                        max_iter: int = 50, c1: float = 1e-4, shrink: float = 0.5,
                        min_step: float = 1e-6, line_search: bool = True,
-                       rcond: float = 1e-12) -> LineSearchResult:
+                       rcond: float = 1e-12, history: bool = True) -> LineSearchResult:
     """Newton-Raphson ``θ ← θ − η J⁻¹F`` with Armijo backtracking on ½‖F‖², batched over starts.
 
     Parameters
@@ -130,6 +135,10 @@ def newton_line_search(arm, target: ArrayLike, q0: ArrayLike, *, tol: float = 1e
         False takes the full step η = 1 always (plain Newton), for comparison.
     rcond : float
         J counts as singular where ``|det J| <= rcond · (max |J_ij|)^n``.
+    history : bool
+        Keep ‖F‖ and η of every iteration (``errors``, ``steps``). False keeps only the final
+        ‖F‖ (``residual``): a basins map of 400 x 400 starts and 30 iterations would otherwise
+        hold 78 MB of them.
 
     Returns
     -------
@@ -149,6 +158,8 @@ def newton_line_search(arm, target: ArrayLike, q0: ArrayLike, *, tol: float = 1e
     >>> r = newton_line_search(arm, [1.0, 2.0], np.radians([[60, 40], [170, 100]]))
     >>> r.success.tolist(), r.reason.tolist()
     ([True, True], ['converged', 'converged'])
+    >>> newton_line_search(arm, [1.0, 2.0], [0.1, 0.1], history=False).errors is None
+    True
     >>> newton_line_search(arm, [1.0, 2.0], [0.1, 0.1], c1=0.7)
     Traceback (most recent call last):
     ...
@@ -164,6 +175,8 @@ def newton_line_search(arm, target: ArrayLike, q0: ArrayLike, *, tol: float = 1e
         raise ValueError(f"c1 must be in (0, 0.5), got {c1!r}")
     if not 0.0 < float(shrink) < 1.0:
         raise ValueError(f"shrink must be in (0, 1), got {shrink!r}")
+    if not isinstance(history, (bool, np.bool_)):
+        raise ValueError(f"history must be True or False, got {history!r}")
     task = arm.resolve_task(target)
     if target.shape[-1] != q.shape[-1]:
         raise ValueError(f"target must have as many values as q0 has joints (Newton needs a square J), "
@@ -176,7 +189,7 @@ def newton_line_search(arm, target: ArrayLike, q0: ArrayLike, *, tol: float = 1e
         return np.linalg.norm(arm.residual(q_, target, task), axis=-1)
 
     e = norm_F(q)
-    errors, steps = [e.copy()], []
+    errors, steps = ([e.copy()], []) if history else (None, None)
     active = e > tol
     reason = np.where(active, "max_iter", "converged").astype("<U9")
     iterations = np.zeros(batch, dtype=int)
@@ -214,8 +227,11 @@ def newton_line_search(arm, target: ArrayLike, q0: ArrayLike, *, tol: float = 1e
         converged = moved & (e <= tol)
         reason[converged] = "converged"
         active &= ~converged
-        errors.append(e.copy())
-        steps.append(np.where(moved, alpha, np.nan))
-    steps_arr = np.array(steps) if steps else np.zeros((0,) + batch)
-    return LineSearchResult(q=q, success=reason == "converged", reason=reason,
-                            iterations=iterations, errors=np.array(errors), steps=steps_arr)
+        if history:
+            errors.append(e.copy())
+            steps.append(np.where(moved, alpha, np.nan))
+    if history:
+        errors = np.array(errors)
+        steps = np.array(steps) if steps else np.zeros((0,) + batch)
+    return LineSearchResult(q=q, success=reason == "converged", reason=reason, iterations=iterations,
+                            residual=e, errors=errors, steps=steps)

@@ -71,3 +71,17 @@ def test_bad_arrays_name_the_argument():
         newton_line_search(ARM3, TARGET, [np.nan, 0.0, 0.0])
     with pytest.raises(ValueError, match="target"):
         newton_line_search(ARM3, [0.5, 3.0], Q0)           # 2 equations, 3 joints: not square
+
+
+def test_without_history_the_same_answers_and_no_per_iteration_arrays():
+    arm = PlanarArm([2.0, 1.0])
+    g = np.linspace(-np.pi, np.pi, 25)
+    starts = np.stack(np.meshgrid(g, g), axis=-1)
+    full = newton_line_search(arm, [1.0, 2.0], starts, max_iter=30)
+    lean = newton_line_search(arm, [1.0, 2.0], starts, max_iter=30, history=False)
+    assert lean.errors is None and lean.steps is None
+    assert np.array_equal(lean.q, full.q) and np.array_equal(lean.reason, full.reason)
+    assert np.array_equal(lean.iterations, full.iterations)
+    assert np.array_equal(lean.residual, full.errors[-1])
+    with pytest.raises(ValueError, match="history"):
+        newton_line_search(arm, [1.0, 2.0], starts, history="no")

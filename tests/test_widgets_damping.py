@@ -116,3 +116,24 @@ def test_timing_panel_measures_only_on_click():
     for name in ("newton", "dls", "lm"):
         assert f"<td>{name}</td>" in table.value
     assert table.value.count("µs") == 3 and "50 batched" in table.value
+
+
+def test_slider_and_click_are_blitted_not_redrawn():
+    ex = DampingExplorer(ARM3, TARGET, damping=0.3)
+    canvas = ex.figure.canvas
+    full = []
+    canvas.mpl_connect("draw_event", full.append)
+    canvas.draw_idle = canvas.draw                  # what the browser asks for after draw_idle
+    canvas.draw()
+    assert len(full) == 1 and ex._background is not None
+    before = np.asarray(canvas.buffer_rgba()).copy()
+    ex.slider.value = 0.05
+    assert len(full) == 1, "a λ move caused a full redraw"
+    after = np.asarray(canvas.buffer_rgba()).copy()
+    assert not np.array_equal(before, after)        # the DLS path and curves changed on screen
+    px, py = ex.ax.transData.transform((3.0, 1.5))
+    canvas.callbacks.process("button_press_event",
+                             MouseEvent("button_press_event", canvas, px, py, button=MouseButton.LEFT))
+    assert len(full) == 1, "a click caused a full redraw"
+    assert not np.array_equal(after, np.asarray(canvas.buffer_rgba()))
+    np.testing.assert_allclose(ex.target_marker.get_xydata()[0], [3.0, 1.5])

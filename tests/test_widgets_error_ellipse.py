@@ -76,3 +76,39 @@ def test_error_cloud_on_several_axes_and_bad_input():
         ErrorEllipseExplorer(ARM, q0=[0.0, 0.0])
     with pytest.raises(ValueError, match="sigma_deg"):
         ErrorEllipseExplorer(ARM, sigma_deg=45.0)
+
+
+def _count_full_draws(ex):
+    """Draw once (caching the background); return the list that every later full draw appends to."""
+    full = []
+    ex.figure.canvas.mpl_connect("draw_event", full.append)
+    ex.figure.canvas.draw_idle = ex.figure.canvas.draw      # what the browser asks for after draw_idle
+    ex.figure.canvas.draw()
+    return full
+
+
+def test_ordinary_slider_moves_are_blitted_and_the_zoom_is_kept():
+    ex = ErrorEllipseExplorer(ARM, np.radians([60.0, 30.0, 30.0]), sigma_deg=2.0)
+    full = _count_full_draws(ex)
+    assert len(full) == 1 and ex._background is not None
+    limits = (ex.ax_zoom.get_xlim(), ex.ax_zoom.get_ylim())
+    canvas = ex.figure.canvas
+    for control, value in ((ex.angle_sliders[0], 61.0), (ex.angle_sliders[2], 31.0), (ex.sigma_slider, 2.1)):
+        before = np.asarray(canvas.buffer_rgba()).copy()
+        control.value = value
+        assert len(full) == 1, f"moving {control.description} caused a full redraw"
+        assert not np.array_equal(before, np.asarray(canvas.buffer_rgba()))   # the cloud moved on screen
+    assert (ex.ax_zoom.get_xlim(), ex.ax_zoom.get_ylim()) == limits and ex.zoom_changes == 1
+
+
+def test_the_zoom_follows_when_the_cloud_leaves_or_shrinks():
+    ex = ErrorEllipseExplorer(ARM, np.radians([60.0, 30.0, 30.0]), sigma_deg=2.0)
+    full = _count_full_draws(ex)
+    ex.angle_sliders[0].value = 120.0                   # the tip moves far: new limits, one full draw
+    assert ex.zoom_changes == 2 and len(full) == 2
+    ex.sigma_slider.value = 0.2                         # a tenth of the cloud: zoomed in again
+    assert ex.zoom_changes == 3 and len(full) == 3
+    cloud = ex.cloud.cloud_artists[1].get_xydata()
+    (x0, x1), (y0, y1) = ex.ax_zoom.get_xlim(), ex.ax_zoom.get_ylim()
+    assert x0 < cloud[:, 0].min() and cloud[:, 0].max() < x1 and y0 < cloud[:, 1].min() and cloud[:, 1].max() < y1
+    assert (cloud[:, 0].max() - cloud[:, 0].min()) > 0.25 * (x1 - x0)     # and it fills a good part of it

@@ -26,10 +26,12 @@ Examples
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable, Literal
+from typing import TYPE_CHECKING, Any, Callable, Literal
 
 import numpy as np
-import sympy as sp
+
+if TYPE_CHECKING:  # sympy is imported by the one check that needs it (about 30 MB of kernel memory)
+    import sympy as sp
 
 Status = Literal["not attempted", "correct", "incorrect"]
 
@@ -180,6 +182,8 @@ def check_expression(answer: Any, expected: sp.Expr, *, hint: str = "") -> Check
     Equality is tested by ``simplify(answer − expected) == 0`` and, if simplify cannot
     decide, numerically at random points (seeded).
     """
+    import sympy as sp
+
     def checker(a):
         expr = sp.sympify(a)
         diff = sp.simplify(sp.expand_trig(expr - expected))

@@ -100,6 +100,16 @@ class Explorer:
         if not getattr(self, "_draw_cid", None):
             self._draw_cid = self.figure.canvas.mpl_connect("draw_event", self._on_full_draw)
 
+    @staticmethod
+    def in_draw_order(ax, artists) -> list:
+        """``artists`` of ``ax`` in the order a full draw paints them (by zorder, then as created).
+
+        Registered in this order with :meth:`animate`, blitted artists overlap as in a full
+        draw (a legend over the lines below it, the target over the arm).
+        """
+        wanted = set(map(id, artists))
+        return [a for a in sorted(ax.get_children(), key=lambda a: a.get_zorder()) if id(a) in wanted]
+
     def _on_full_draw(self, event) -> None:
         canvas = self.figure.canvas
         if canvas.is_saving():          # savefig draws animated artists itself: cache nothing

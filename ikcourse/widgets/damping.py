@@ -103,6 +103,13 @@ class DampingExplorer(Explorer):
                                              continuous_update=True,
                                              layout=widgets.Layout(width="420px"))
         self.readout = widgets.HTML(layout=widgets.Layout(width="520px"))
+        # Both axes keep their limits, so every move (slider or click) is blitted: everything
+        # that changes is animated (with the start arm, which the paths pass under). The legends
+        # stay in the cached background (drawing their text on every move would cost more than
+        # the rest of the frame together).
+        self.animate(*self.in_draw_order(ax, [self.pinv_path, self.path, *self.start_arm.artists,
+                                              *self.final_arm.artists, self.target_marker]),
+                     self.pinv_curve, self.curve, self.steps, self.bound_line)
         self.slider.observe(self._on_change, names="value")
         self._cid = self.figure.canvas.mpl_connect("button_press_event", self._on_click)
         self.widget = widgets.VBox([self.figure.canvas,

@@ -23,6 +23,12 @@ from ikcourse.plotting import ArmArtist, draw_workspace, setup_workspace_axes
 from ikcourse.widgets.base import Explorer, angle_slider, make_figure
 
 
+#: The zoomed view is this many times wider than the cloud when it is (re)centred on the tip...
+ZOOM_SLACK = 2.0
+#: ... and is kept while the cloud stays inside it and at least this fraction of its width.
+ZOOM_MIN_FILL = 0.3
+
+
 class ErrorEllipseExplorer(Explorer):
     """Configuration and encoder noise as sliders; the Monte-Carlo cloud and the error ellipse redraw.
 
@@ -87,6 +93,14 @@ class ErrorEllipseExplorer(Explorer):
         self.cloud = ErrorCloud([self.ax, self.ax_zoom], arm, q0, np.radians(sigma_deg), k=k,
                                 size=size, seed=seed)
         self.ax_zoom.legend(loc="upper left", fontsize=8)
+        # Blitting: the cloud, the ellipse and the arm are animated. The zoomed view keeps its
+        # limits while the cloud fits comfortably (see _zoom_to), so an ordinary slider move redraws
+        # only those artists; the limits (and the cached background with their ticks) change only
+        # when the cloud leaves the view or shrinks to a small part of it.
+        self.animate(*self.in_draw_order(self.ax, [*self.arm_artist.artists, self.cloud.cloud_artists[0],
+                                                   self.cloud.ellipse_artists[0], self.cloud.tip_artists[0]]),
+                     self.cloud.cloud_artists[1], self.cloud.ellipse_artists[1], self.cloud.tip_artists[1])
+        self.zoom_changes = 0
 
         self.angle_sliders = [angle_slider(f"θ{i + 1}", np.degrees(v)) for i, v in enumerate(q0)]
         self.sigma_slider = widgets.FloatSlider(
@@ -108,13 +122,29 @@ class ErrorEllipseExplorer(Explorer):
         q = as_float_array(q, "q", last_dim=self.arm.n)
         self._set_values(zip(self.angle_sliders, np.degrees(q)))
 
+    def _zoom_to(self, xlim: tuple[float, float], ylim: tuple[float, float]) -> None:
+        """Keep the zoomed view if the square ``xlim`` x ``ylim`` (the cloud and the ellipse) fits.
+
+        It fits while it lies inside the view and is at least :data:`ZOOM_MIN_FILL` of its width;
+        otherwise the view is centred on the tip again, :data:`ZOOM_SLACK` times wider than needed,
+        and the next frame is a full draw (new ticks) instead of a blit.
+        """
+        (x0, x1), (y0, y1) = self.ax_zoom.get_xlim(), self.ax_zoom.get_ylim()
+        need = xlim[1] - xlim[0]
+        inside = x0 <= xlim[0] and xlim[1] <= x1 and y0 <= ylim[0] and ylim[1] <= y1
+        if inside and need >= ZOOM_MIN_FILL * (x1 - x0):
+            return
+        cx, cy, h = (xlim[0] + xlim[1]) / 2, (ylim[0] + ylim[1]) / 2, ZOOM_SLACK * need / 2
+        self.ax_zoom.set_xlim(cx - h, cx + h)
+        self.ax_zoom.set_ylim(cy - h, cy + h)
+        self.zoom_changes += 1
+        self._background = None
+
     def _update(self) -> None:
         q = self.q
         self.arm_artist.update(q)
         self.cloud.update(q, np.radians(self.sigma_slider.value))
-        xlim, ylim = self.cloud.zoom_limits()
-        self.ax_zoom.set_xlim(*xlim)
-        self.ax_zoom.set_ylim(*ylim)
+        self._zoom_to(*self.cloud.zoom_limits(margin=1.0))
         major, minor = self.cloud.ellipse.semi_axes
         k = self.cloud.k
         if self.cloud.degenerate:
