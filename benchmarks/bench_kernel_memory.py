@@ -19,6 +19,7 @@ left open holds). Goal of issue 17: ``peak`` ≤ 200 MiB for every notebook.
 from __future__ import annotations
 
 import argparse
+import subprocess
 import sys
 import threading
 import time
@@ -78,7 +79,7 @@ def measure(path: Path, timeout: int = 600) -> dict:
     client = NotebookClient(nb, timeout=timeout, kernel_name="python3", record_timing=False,
                             resources={"metadata": {"path": str(path.parent)}})
     t0 = time.perf_counter()
-    with client.setup_kernel():
+    with client.setup_kernel(stderr=subprocess.DEVNULL):   # not the kernel's TCP notice per notebook
         pid = client.km.provisioner.process.pid
         sampler = RssSampler(pid)
         sampler.start()
