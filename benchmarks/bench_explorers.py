@@ -111,7 +111,7 @@ def cases():
         ("newton", "06", "iterate slider", newton,
          lambda ex: slider_move(ex.step, 1, 2)),
         ("newton click", "06", "click a target", newton,
-         lambda ex: click_move(ex, ex.ax, (-1.0, 2.2), (1.5, 1.5))),
+         lambda ex: click_move(ex, ex.ax, (-1.0, 2.2), (-1.2, 2.0))),
         ("damping", "07", "λ slider", lambda: DampingExplorer(ARM3, [3.9, 0.4, 0.1], np.zeros(3), damping=0.3),
          lambda ex: slider_move(ex.slider, 0.3, 0.35)),
         ("damping click", "07", "click a target",

@@ -192,3 +192,32 @@ def test_timing_panel_measures_only_when_pressed():
         timing_panel({"a": lambda: None}, baseline="b")
     with pytest.raises(ValueError, match="tasks"):
         timing_panel({})
+
+
+def test_a_click_is_blitted_unless_the_error_axis_must_grow():
+    from matplotlib.backend_bases import MouseButton, MouseEvent
+
+    def explorer_after_a_first_target():
+        ex = NewtonExplorer(PlanarArm([2.0, 1.0]))
+        ex.solve_to((-1.0, 2.2))
+        draws = []
+        ex.figure.canvas.mpl_connect("draw_event", draws.append)
+        ex.figure.canvas.draw_idle = ex.figure.canvas.draw     # what the browser asks for after draw_idle
+        ex.figure.canvas.draw()
+        return ex, draws
+
+    def click(ex, xy):
+        canvas = ex.figure.canvas
+        x, y = ex.ax.transData.transform(xy)
+        canvas.callbacks.process("button_press_event",
+                                 MouseEvent("button_press_event", canvas, x, y, button=MouseButton.LEFT))
+
+    ex, draws = explorer_after_a_first_target()
+    before = np.asarray(ex.figure.canvas.buffer_rgba()).copy()
+    click(ex, (-1.2, 2.0))
+    assert ex.result.iterations <= 8 and len(draws) == 1, "an ordinary click caused a full redraw"
+    assert not np.array_equal(before, np.asarray(ex.figure.canvas.buffer_rgba()))
+    assert ex.ax.title.get_text() == "target (-1.20, 2.00)"
+    ex, draws = explorer_after_a_first_target()
+    click(ex, (1.5, 1.5))                            # 9 iterations: the error axis grows, new ticks
+    assert ex.result.iterations > 8 and len(draws) == 2 and ex.ax_err.get_xlim()[1] > 8.3

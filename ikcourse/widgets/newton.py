@@ -117,7 +117,7 @@ class NewtonExplorer(Explorer):
         (self.error_line,) = e.plot([], [], "o-", color=COLORS["arm"], ms=5)
         (self.error_now,) = e.plot([], [], "o", ms=11, mfc="none", mec=COLORS["arm_alt"], mew=2)
         self.animate(*self.arm_artist.artists, self.path, self.target_marker,
-                     self.closest_marker, self.error_line, self.error_now)
+                     self.closest_marker, self.error_line, self.error_now, ax.title)
 
         self.step = widgets.IntSlider(value=0, min=0, max=0, description="iterate k",
                                       style={"description_width": "5em"},
@@ -176,7 +176,9 @@ class NewtonExplorer(Explorer):
             self.closest_marker.set_data([], [])
         k = np.arange(len(res.errors))
         self.error_line.set_data(k, np.maximum(res.errors, _FLOOR))
-        self.ax_err.set_xlim(-0.3, max(8, len(k) - 1) + 0.3)
+        xlim = (-0.3, max(8, len(k) - 1) + 0.3)
+        rescaled = tuple(self.ax_err.get_xlim()) != xlim
+        self.ax_err.set_xlim(*xlim)
         self.ax.set_title(f"target ({target[0]:.2f}, {target[1]:.2f})")
         last = len(res.history) - 1
         self.step.unobserve(self._on_step, names="value")
@@ -185,8 +187,9 @@ class NewtonExplorer(Explorer):
         self.step.value = last            # linked: the play button's value follows
         self.step.observe(self._on_step, names="value")
         self._show_iterate(last)
-        self._background = None           # the axes changed: the next frame is a full draw
-        self.figure.canvas.draw_idle()
+        if rescaled:                      # more than 8 iterations: new ticks, a full draw
+            self._background = None
+        self.redraw()                     # else the new path, errors and title are blitted
         if last > 0:
             self.play.playing = True      # in the browser: replay the iterates from k = 0
         return res
