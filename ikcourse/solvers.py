@@ -55,6 +55,7 @@ from ikcourse import seeding as _seeding
 from ikcourse._validate import as_float_array, choice, positive_float, positive_int
 from ikcourse.arm import wrap_angle
 from ikcourse.methods import METHODS, Method, newton_step, register_method
+from ikcourse.methods import _row_norm, _rows_finite
 from ikcourse.protocol import require_arm
 from ikcourse.tolerances import LIMIT_SLACK, ROUNDING, SINGULAR_RCOND, STALL_STEP
 from ikcourse.workspace import Reachability
@@ -246,56 +247,91 @@ def _iterate(arm: Any, tgt: np.ndarray, q: np.ndarray, task: str, rule: Method, 
              tol: float, max_iter: int, record: bool, reason: np.ndarray, done: np.ndarray,
              limits: tuple[np.ndarray, np.ndarray] | None):
     """The iteration for N problems (``q`` (N, n) is updated in place). Returns
-    ``(F, err, iterations, hist_q, hist_e)``; ``reason`` is filled in place."""
+    ``(F, err, iterations, hist_q, hist_e)``; ``reason`` is filled in place.
+
+    Only the active problems are stepped: they are kept packed (``idx`` their rows, ``qa``,
+    ``Fa``, ``ea``, ``ta``, ``sa`` their iterates, residuals, errors, targets and method
+    state, ``Ja`` their Jacobians) and written back to the full arrays when they stop (every
+    iteration when the history is recorded). An arm with the optional hook
+    ``_residual_jacobian(q, target, task)`` gives F and J of the new iterates in one pass."""
     N = q.shape[0]
-    F = np.array(arm.residual(q, tgt, task), dtype=float)   # (N, m), kept up to date
-    err = np.linalg.norm(F, axis=-1)
+    fused = getattr(arm, "_residual_jacobian", None)
+    if not callable(fused):
+        fused = None
+    if fused is not None and N:
+        F, J0 = fused(q, tgt, task)
+    else:
+        F, J0 = np.array(arm.residual(q, tgt, task), dtype=float), None   # (N, m)
+    err = _row_norm(F)
     iterations = np.zeros(N, dtype=int)
     state = rule.init_state(N, opts) if rule.init_state is not None else {}
     hist_q = [q.copy()] if record else None
     hist_e = [err.copy()] if record else None
-    active = np.flatnonzero(~done)
+    idx = np.flatnonzero(~done)
+    everyone = idx.size == N
+    # (aliases of the full arrays when every problem is active: neither is changed in place)
+    qa, Fa, ea, ta = ((q, F, err, tgt) if everyone else
+                      (q.take(idx, 0), F.take(idx, 0), err[idx], tgt.take(idx, 0)))
+    sa = {key: val.take(idx, 0) for key, val in state.items()}
+    Ja = None if J0 is None else (J0 if everyone else J0.take(idx, 0))
+
+    def leave(rows: np.ndarray, k: int) -> None:
+        """Write the packed problems at positions ``rows`` back: they took k steps."""
+        out = idx[rows]
+        q[out], F[out], err[out] = qa.take(rows, axis=0), Fa.take(rows, axis=0), ea[rows]
+        iterations[out] = k
+
+    k = 0
     for k in range(max_iter + 1):
-        if active.size == 0:
+        if idx.size == 0:
             break
-        conv = err[active] <= tol
+        conv = ea <= tol
         if conv.any():
-            reason[active[conv]] = "converged"
-            active = active[~conv]
-        if k == max_iter or active.size == 0:
+            reason[idx[conv]] = "converged"
+            leave(np.flatnonzero(conv), k)
+            keep = np.flatnonzero(~conv)        # (integer takes: faster than boolean masks)
+            idx, qa, Fa, ea, ta = idx[keep], qa.take(keep, 0), Fa.take(keep, 0), ea[keep], ta.take(keep, 0)
+            sa = {key: val.take(keep, 0) for key, val in sa.items()}
+            if Ja is not None:
+                Ja = Ja.take(keep, 0)
+        if k == max_iter or idx.size == 0:
             break  # the rest keep reason "max_iter"
-        qa = q[active]
-        J = np.asarray(arm.jacobian(qa, task), dtype=float)
-        sub = {key: val[active] for key, val in state.items()}
-        h, singular = rule.step(J, F[active], sub, opts)
-        singular = singular | ~np.all(np.isfinite(h), axis=-1)
-        small = STALL_STEP * (1.0 + np.linalg.norm(qa, axis=-1))
-        tiny = ~singular & (np.linalg.norm(h, axis=-1) <= small)
+        J = np.asarray(arm.jacobian(qa, task), dtype=float) if Ja is None else Ja
+        h, singular = rule.step(J, Fa, sa, opts)
+        singular = singular | ~_rows_finite(h)
+        small = STALL_STEP * (1.0 + _row_norm(qa))
+        short = _row_norm(h) <= small            # "tiny" unless singular
         if limits is None:
             q_new = qa - h
-            blocked = np.zeros_like(tiny)
+            stop = singular | short
+            blocked = None
         else:
             q_new = np.clip(qa - h, limits[0], limits[1])
-            blocked = ~singular & ~tiny & (np.linalg.norm(qa - q_new, axis=-1) <= small)
-            if "applied_step" in sub:
-                sub["applied_step"] = qa - q_new
-        for key, val in sub.items():
-            if key not in state:      # a step may add per-problem arrays on its first call
-                state[key] = np.zeros((N,) + val.shape[1:], dtype=val.dtype)
-            state[key][active] = val
-        reason[active[singular]] = "singular"
-        reason[active[tiny]] = "stalled"
-        reason[active[blocked]] = "limits"
-        go = ~(singular | tiny | blocked)
-        stepped = active[go]
-        q[stepped] = q_new[go]
-        iterations[stepped] += 1
-        F[stepped] = arm.residual(q[stepped], tgt[stepped], task)
-        err[stepped] = np.linalg.norm(F[stepped], axis=-1)
-        active = stepped
+            blocked = ~singular & ~short & (_row_norm(qa - q_new) <= small)
+            if "applied_step" in sa:
+                sa["applied_step"] = qa - q_new
+            stop = singular | short | blocked
+        if stop.any():
+            reason[idx[singular]] = "singular"
+            reason[idx[~singular & short]] = "stalled"
+            if blocked is not None:
+                reason[idx[blocked]] = "limits"
+            leave(np.flatnonzero(stop), k)
+            go = np.flatnonzero(~stop)
+            idx, q_new, ta = idx[go], q_new.take(go, 0), ta.take(go, 0)
+            sa = {key: val.take(go, 0) for key, val in sa.items()}
+        qa = q_new
+        if fused is not None:
+            Fa, Ja = fused(qa, ta, task)
+        else:
+            Fa = np.asarray(arm.residual(qa, ta, task), dtype=float)
+        ea = _row_norm(Fa)
         if record:
+            q[idx], F[idx], err[idx] = qa, Fa, ea
             hist_q.append(q.copy())
             hist_e.append(err.copy())
+    if idx.size:
+        leave(np.arange(idx.size), k)
     if limits is not None:
         # stopped for another reason with a joint pressed against a finite limit
         lo, hi = limits
@@ -422,7 +458,7 @@ def solve(arm: Any, target: ArrayLike, q0: ArrayLike, method: str = "newton",
     p = _screen(arm, target, q0, method, task, tol, max_iter, history, bounds, restarts, seed,
                 closed_form, options)
     reach = _reach(p, reachability)
-    seeds = _seed(p, reach)
+    seeds = _seed(p, reach) if p.limits is not None else None  # None: only when retried
     run = _attempts(p, reach, seeds)
     return _pack(p, run)
 
@@ -568,18 +604,25 @@ class _Seeds:
         return self.ok.sum(axis=-1) if self.ok is not None else np.zeros(N, dtype=int)
 
 
-def _seed(p: _Problem, reach: _Reach) -> _Seeds:
-    """Restart points: the boundary configuration of a boundary target, then the arm's closed form."""
-    N = p.N
+def _seed(p: _Problem, reach: _Reach, rows: np.ndarray | None = None,
+          q_from: np.ndarray | None = None) -> _Seeds:
+    """Restart points: the boundary configuration of a boundary target, then the arm's closed form.
+
+    With ``rows`` (indices), only those problems' seeds, nearest to ``q_from`` first (a
+    problem's seeds do not depend on the rest of the batch): without joint limits the robust
+    mode asks only for the problems it retries (see :func:`_restart`)."""
+    sel = slice(None) if rows is None else rows
+    N = p.N if rows is None else rows.size
+    q_ref = p.q if q_from is None else q_from
     proven = np.zeros(N, dtype=bool)
-    if not (p.restarts > 0 or p.limits is not None) or not (~reach.done).any():
+    if not (p.restarts > 0 or p.limits is not None) or not (~reach.done[sel]).any():
         return _Seeds(None, None, proven)
     parts_q, parts_ok, complete = [], [], False
     if reach.closest_q is not None and p.restarts > 0:
-        parts_q.append(reach.closest_q[:, None, :])
-        parts_ok.append(reach.boundary[:, None])
+        parts_q.append(reach.closest_q[sel][:, None, :])
+        parts_ok.append(reach.boundary[sel][:, None])
     hook = getattr(p.arm, "closed_form", None) if p.closed_form else None
-    form = hook(p.tgt, p.task) if callable(hook) else None
+    form = hook(p.tgt[sel], p.task) if callable(hook) else None
     if form is not None:
         parts_q.append(np.asarray(form[0], dtype=float))
         parts_ok.append(np.asarray(form[1], dtype=bool) & np.all(np.isfinite(form[0]), axis=-1))
@@ -592,8 +635,8 @@ def _seed(p: _Problem, reach: _Reach) -> _Seeds:
         cand_q, inside = _seeding.shift_into_bounds(cand_q, p.limits[0], p.limits[1])
         cand_ok = cand_ok & inside
         if complete:       # closed-form rows come last; the boundary row is one of them too
-            proven = ~reach.done & ~reach.far_unfit & ~cand_ok.any(axis=-1)
-    dist = np.linalg.norm(wrap_angle(cand_q - p.q[:, None, :]), axis=-1)
+            proven = ~reach.done[sel] & ~reach.far_unfit[sel] & ~cand_ok.any(axis=-1)
+    dist = np.linalg.norm(wrap_angle(cand_q - q_ref[:, None, :]), axis=-1)
     order = np.argsort(np.where(cand_ok, dist, np.inf), axis=-1, kind="stable")
     return _Seeds(np.take_along_axis(cand_q, order[..., None], axis=1),
                   np.take_along_axis(cand_ok, order, axis=1), proven)
@@ -613,36 +656,51 @@ class _Run:
     he: np.ndarray | None
 
 
-def _attempts(p: _Problem, reach: _Reach, seeds: _Seeds) -> _Run:
-    """The first attempt from q0, then the restarts of the robust mode; the final reasons."""
+def _attempts(p: _Problem, reach: _Reach, seeds: _Seeds | None) -> _Run:
+    """The first attempt from q0, then the restarts of the robust mode; the final reasons.
+    ``seeds`` None: made by :func:`_restart` for the problems it retries (no limits)."""
     reason = reach.reason
+    q_start = p.q.copy() if seeds is None and p.restarts > 0 else None
     F, err, iterations, hq, he = _iterate(p.arm, p.tgt, p.q, p.task, p.rule, p.opts, p.tol,
                                           p.max_iter, p.record, reason, reach.done.copy(), p.limits)
     run = _Run(F, err, iterations, np.ones(p.N, dtype=int), iterations.copy(), reason,
                np.stack(hq) if p.record else None, np.stack(he) if p.record else None)
     if p.restarts > 0:
-        _restart(p, reach, seeds, run)
-    reason[seeds.proven & (reason != "converged")] = "limits"
+        _restart(p, reach, seeds, run, q_start)
+    if seeds is not None:
+        reason[seeds.proven & (reason != "converged")] = "limits"
     reason[reach.far_unfit] = "unreachable"
     _border_fallback(p, reach, run)
     return run
 
 
-def _restart(p: _Problem, reach: _Reach, seeds: _Seeds, run: _Run) -> None:
-    """Retry failed problems from the seeds, then from seeded random starts (in place)."""
+def _restart(p: _Problem, reach: _Reach, seeds: _Seeds | None, run: _Run,
+             q_start: np.ndarray | None = None) -> None:
+    """Retry failed problems from the seeds, then from seeded random starts (in place).
+
+    ``seeds`` None: the seeds are made here, at the first retry, for the problems retried
+    then (``q_start`` the starts they are ordered by); later retries are among them."""
     starts = _seeding.random_starts(p.n, p.restarts, p.seed, p.limits)
-    n_cand = seeds.count(p.N)
+    base = None                       # the rows the seeds belong to (None: every row)
     for r in range(1, p.restarts + 1):
-        retry = np.flatnonzero(np.isin(run.reason, RETRY_REASONS) & ~seeds.proven & ~reach.far_unfit)
+        retry = np.flatnonzero(np.isin(run.reason, RETRY_REASONS) & ~reach.far_unfit)
+        if seeds is None:
+            seeds = _seed(p, reach, retry, q_start[retry])
+            base, n_cand = retry, seeds.count(retry.size)
+        elif r == 1:
+            n_cand = seeds.count(p.N)
+        at = retry if base is None else np.searchsorted(base, retry)
+        retry = retry[~seeds.proven[at]]
+        at = at[~seeds.proven[at]]
         if retry.size == 0:
             break
         q_r = np.empty((retry.size, p.n))
-        use_cand = n_cand[retry] >= r
+        use_cand = n_cand[at] >= r
         if use_cand.any():
-            q_r[use_cand] = seeds.q[retry[use_cand], r - 1]
+            q_r[use_cand] = seeds.q[at[use_cand], r - 1]
         rand = ~use_cand
         if rand.any():
-            q_r[rand] = starts[(r - 1 - n_cand[retry[rand]])]
+            q_r[rand] = starts[(r - 1 - n_cand[at[rand]])]
         reason_r = np.full(retry.size, "max_iter", dtype="<U11")
         F_r, err_r, it_r, hq_r, he_r = _iterate(
             p.arm, p.tgt[retry], q_r, p.task, p.rule, p.opts, p.tol, p.max_iter, p.record,
