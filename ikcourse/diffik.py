@@ -60,7 +60,7 @@ from ikcourse.methods import damped_step, damping_value
 from ikcourse.protocol import require_arm
 from ikcourse.singularity import manipulability
 from ikcourse.solvers import as_bounds
-from ikcourse.trajectory import TrackingResult
+from ikcourse.trajectory import TrackingResult, path_inputs
 
 __all__ = ["AVOIDANCE_GAIN", "DIFFIK_DAMPING", "DiffIKResult", "OBJECTIVES", "STRATEGIES",
            "PathProblem", "follow_diffik", "joint_centring", "limits_problem", "manipulability_gradient", "nullspace_rates",
@@ -549,20 +549,8 @@ def follow_diffik(arm: Any, waypoints: ArrayLike, q0: ArrayLike, t: ArrayLike,
     k_s = positive_float(secondary_gain, "secondary_gain", allow_zero=True)
     k_a = positive_float(avoidance_gain, "avoidance_gain", allow_zero=True)
     lam = damping_value(damping)
-    xs = as_float_array(waypoints, "waypoints", ndim_min=2)
-    if xs.ndim != 2 or xs.shape[0] < 2:
-        raise ValueError(f"waypoints must have shape (N+1, m) with N >= 1, got {xs.shape}")
-    task = arm.resolve_task(xs[0], task)
+    xs, task, q, t, dt = path_inputs(arm, waypoints, q0, t, task)
     n = int(arm.n)
-    q = as_float_array(q0, "q0", last_dim=n)
-    if q.ndim != 1:
-        raise ValueError(f"q0 must have shape ({n},), got {q.shape}")
-    t = as_float_array(t, "t")
-    if t.shape != (xs.shape[0],):
-        raise ValueError(f"t must have shape ({xs.shape[0]},) like the waypoints, got {t.shape}")
-    dt = np.diff(t)
-    if np.any(dt <= 0):
-        raise ValueError("t must be strictly increasing")
     limits = as_bounds(bounds, n)
     if strategy == "nullspace" and limits is None:
         raise ValueError("bounds are needed by strategy 'nullspace' (the centre it steers to)")

@@ -155,6 +155,26 @@ HEURISTICS: dict[str, Sweep] = {"ccd": _ccd_sweep, "fabrik": _fabrik_pass}
 
 
 # ---------------------------------------------------------------------------- the solver
+def start_within_limits(q0: np.ndarray, bounds: ArrayLike | None, n: int
+                        ) -> tuple[np.ndarray, np.ndarray] | None:
+    """``as_bounds(bounds, n)``, after checking that the start ``q0`` lies within them (ValueError)."""
+    limits = as_bounds(bounds, n)
+    if limits is not None and np.any((q0 < limits[0]) | (q0 > limits[1])):
+        raise ValueError(f"q0 must lie within the joint limits bounds, got q0={q0.tolist()} "
+                         f"for bounds={np.stack(limits, axis=-1).tolist()}")
+    return limits
+
+
+def batch_of(target: np.ndarray, q0: np.ndarray) -> tuple[tuple[int, ...], int]:
+    """Leading shape shared by ``target`` and ``q0`` (broadcast) and its number of problems."""
+    try:
+        batch = np.broadcast_shapes(target.shape[:-1], q0.shape[:-1])
+    except ValueError as exc:
+        raise ValueError(f"target {target.shape} and q0 {q0.shape} have leading shapes that "
+                         f"do not broadcast") from exc
+    return batch, (int(np.prod(batch)) if batch else 1)
+
+
 def solve_heuristic(arm: Any, target: ArrayLike, q0: ArrayLike, method: str = "ccd",
                     tol: float = HEURISTIC_TOL, max_iter: int = HEURISTIC_MAX_ITER, *,
                     bounds: ArrayLike | None = None, history: bool | None = None,
@@ -231,16 +251,8 @@ def solve_heuristic(arm: Any, target: ArrayLike, q0: ArrayLike, method: str = "c
                          f"position task, got shape {target.shape}")
     n = int(arm.n)
     q0 = as_float_array(q0, "q0", last_dim=n, ndim_min=1)
-    limits = as_bounds(bounds, n)
-    if limits is not None and np.any((q0 < limits[0]) | (q0 > limits[1])):
-        raise ValueError(f"q0 must lie within the joint limits bounds, got q0={q0.tolist()} "
-                         f"for bounds={np.stack(limits, axis=-1).tolist()}")
-    try:
-        batch = np.broadcast_shapes(target.shape[:-1], q0.shape[:-1])
-    except ValueError as exc:
-        raise ValueError(f"target {target.shape} and q0 {q0.shape} have leading shapes that "
-                         f"do not broadcast") from exc
-    N = int(np.prod(batch)) if batch else 1
+    limits = start_within_limits(q0, bounds, n)
+    batch, N = batch_of(target, q0)
     tgt = np.broadcast_to(target, batch + (2,)).reshape(N, 2).copy()
     q = np.broadcast_to(q0, batch + (n,)).reshape(N, n).copy()
     record = (not batch) if history is None else history

@@ -41,7 +41,8 @@ from numpy.typing import ArrayLike
 
 from ikcourse import seeding as _seeding
 from ikcourse._validate import as_float_array, choice, positive_float, positive_int
-from ikcourse.heuristics import HEURISTIC_MAX_ITER, HEURISTICS, solve_heuristic
+from ikcourse.heuristics import (HEURISTIC_MAX_ITER, HEURISTICS, batch_of, solve_heuristic,
+                                 start_within_limits)
 from ikcourse.methods import METHODS
 from ikcourse.protocol import require_arm
 from ikcourse.solvers import IKResult, as_bounds, default_reachability, solve
@@ -191,19 +192,11 @@ def least_squares_ik(arm: Any, target: ArrayLike, q0: ArrayLike, tol: float = 1e
     task = arm.resolve_task(target, task)
     n, m = int(arm.n), int(arm.task_dim(task))
     q0 = as_float_array(q0, "q0", last_dim=n, ndim_min=1)
-    limits = as_bounds(bounds, n)
-    if limits is not None and np.any((q0 < limits[0]) | (q0 > limits[1])):
-        raise ValueError(f"q0 must lie within the joint limits bounds, got q0={q0.tolist()} "
-                         f"for bounds={np.stack(limits, axis=-1).tolist()}")
+    limits = start_within_limits(q0, bounds, n)
     if target.ndim > 2 or q0.ndim > 2:
         raise ValueError(f"target and q0 must be one problem or a batch (N, ...), got shapes "
                          f"{target.shape} and {q0.shape}")
-    try:
-        batch = np.broadcast_shapes(target.shape[:-1], q0.shape[:-1])
-    except ValueError as exc:
-        raise ValueError(f"target {target.shape} and q0 {q0.shape} have leading shapes that "
-                         f"do not broadcast") from exc
-    N = int(np.prod(batch)) if batch else 1
+    batch, N = batch_of(target, q0)
     tgt = np.broadcast_to(target, batch + (m,)).reshape(N, m)
     Q = np.broadcast_to(q0, batch + (n,)).reshape(N, n).copy()
     record = (not batch) if history is None else history

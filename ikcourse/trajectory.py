@@ -618,6 +618,40 @@ class TrackingResult:
                 f"max joint speed {self.max_joint_speed:.3g} rad/s")
 
 
+def path_inputs(arm: Any, waypoints: ArrayLike, q0: ArrayLike, t: ArrayLike, task: str | None,
+                poses: bool = False) -> tuple[np.ndarray, str, np.ndarray, np.ndarray, np.ndarray]:
+    """Checked inputs of a path follower: ``(waypoints, task, q0, t, dt)``.
+
+    ``waypoints`` has shape (N+1, m) with N >= 1 (or (N+1, 4, 4) poses when ``poses``), ``q0``
+    shape (n,), ``t`` shape (N+1,) and strictly increasing; ``dt = diff(t)``. Bad input raises
+    ValueError naming the argument.
+
+    >>> from ikcourse import PlanarArm
+    >>> path_inputs(PlanarArm([1.0, 1.0]), [[1.0, 0.5], [1.0, 0.4]], [0.1, 0.2], [0.0, 0.0], None)
+    Traceback (most recent call last):
+    ...
+    ValueError: t must be strictly increasing
+    """
+    xs = as_float_array(waypoints, "waypoints", ndim_min=2)
+    if xs.shape[0] < 2:
+        raise ValueError(f"waypoints must have shape (N+1, ...) with N >= 1, got {xs.shape}")
+    task = arm.resolve_task(xs[0], task)
+    if xs.ndim != 2 and not (poses and xs.ndim == 3 and xs.shape[1:] == (4, 4)):
+        shapes = "(N+1, m) (or (N+1, 4, 4) poses)" if poses else "(N+1, m)"
+        raise ValueError(f"waypoints must have shape {shapes}, got {xs.shape}")
+    n = int(arm.n)
+    q = as_float_array(q0, "q0", last_dim=n)
+    if q.ndim != 1:
+        raise ValueError(f"q0 must have shape ({n},), got {q.shape}")
+    t = as_float_array(t, "t")
+    if t.shape != (xs.shape[0],):
+        raise ValueError(f"t must have shape ({xs.shape[0]},) like the waypoints, got {t.shape}")
+    dt = np.diff(t)
+    if np.any(dt <= 0):
+        raise ValueError("t must be strictly increasing")
+    return xs, task, q, t, dt
+
+
 def follow(arm: Any, waypoints: ArrayLike, q0: ArrayLike, t: ArrayLike, law: str = "dls", *,
            damping: float | None = None, gain: float | None = None, task: str | None = None
            ) -> TrackingResult:
@@ -677,22 +711,8 @@ def follow(arm: Any, waypoints: ArrayLike, q0: ArrayLike, t: ArrayLike, law: str
     choice(law, "law", LAWS)
     opts = _law_options(law, damping)
     K_gain = None if gain is None else positive_float(gain, "gain", allow_zero=True)
-    xs = as_float_array(waypoints, "waypoints", ndim_min=2)
-    if xs.shape[0] < 2:
-        raise ValueError(f"waypoints must have shape (N+1, ...) with N >= 1, got {xs.shape}")
-    task = arm.resolve_task(xs[0], task)
+    xs, task, q, t, dt = path_inputs(arm, waypoints, q0, t, task, poses=True)
     m = int(arm.task_dim(task))
-    if xs.ndim != 2 and not (xs.ndim == 3 and xs.shape[1:] == (4, 4)):
-        raise ValueError(f"waypoints must have shape (N+1, m) (or (N+1, 4, 4) poses), got {xs.shape}")
-    q = as_float_array(q0, "q0", last_dim=arm.n)
-    if q.ndim != 1:
-        raise ValueError(f"q0 must have shape ({arm.n},), got {q.shape}")
-    t = as_float_array(t, "t")
-    if t.shape != (xs.shape[0],):
-        raise ValueError(f"t must have shape ({xs.shape[0]},) like the waypoints, got {t.shape}")
-    dt = np.diff(t)
-    if np.any(dt <= 0):
-        raise ValueError("t must be strictly increasing")
     if law == "inverse" and arm.n != m:
         raise ValueError(f"law 'inverse' needs a square Jacobian: the arm has {arm.n} joints for "
                          f"{m} task coordinates; use law='pinv' or 'dls'")
