@@ -25,9 +25,7 @@ measured in this one run (these machines are noisy).
 from __future__ import annotations
 
 import argparse
-import statistics
 import sys
-import time
 from pathlib import Path
 
 import matplotlib
@@ -40,6 +38,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from ikcourse import PlanarArm  # noqa: E402
 from ikcourse.spatial import puma560  # noqa: E402
 from ikcourse.trajectory import circle_path, follow, sample_times, time_scaling  # noqa: E402
+from timing import median_ms  # noqa: E402  (benchmarks/timing.py)
 
 GOAL_MS, GOAL_RATIO = 15.0, 0.25
 ARM2, ARM3 = PlanarArm([2.0, 1.0]), PlanarArm([2.0, 1.0, 1.0])
@@ -124,15 +123,6 @@ def cases():
          lambda: SpatialExplorer(puma560(), q0=np.radians([30.0, 45.0, -60.0, 20.0, 50.0, -10.0])),
          lambda ex: slider_move(ex.sliders[0], 30.0, 31.0)),
     ]
-
-
-def median_ms(fn, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return 1e3 * statistics.median(times)
 
 
 def measure(make, make_move, repeat: int) -> tuple[float, float, bool]:
