@@ -7,6 +7,8 @@ redrawing a figure: :class:`ArmArtist` is the arm drawing every notebook uses.
 
 from __future__ import annotations
 
+import io
+
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
@@ -146,8 +148,12 @@ def plot_landscape(ax: Axes, landscape: Landscape, *, cmap: str = "viridis",
     """
     scale = 180 / np.pi if degrees else 1.0
     left, right, bottom, top = landscape.extent
+    # interpolation_stage="data": nearest-neighbour resampling of the values, then the colour map,
+    # gives the same pixels as matplotlib's default (colours first, then resampling RGBA in
+    # float64) with a fraction of the memory (about 25 MB less for a 500 x 500 map at 150 dpi)
     im = ax.imshow(landscape.norm, origin="lower", extent=(left * scale, right * scale,
-                   bottom * scale, top * scale), cmap=cmap, aspect="auto", interpolation="nearest")
+                   bottom * scale, top * scale), cmap=cmap, aspect="auto", interpolation="nearest",
+                   interpolation_stage="data")
     unit = " (deg)" if degrees else " (rad)"
     i, j = landscape.joints
     ax.set_xlabel(f"θ{i + 1}{unit}")
@@ -204,20 +210,43 @@ def unlabelled_axes(fig: Figure) -> list[str]:
     return missing
 
 
+class _RendererBuffer(io.RawIOBase):
+    """A write-only "file" that keeps what matplotlib's ``rgba`` output writes: the renderer's
+    own buffer, a ``(height, width, 4)`` memoryview, instead of a copy of its bytes."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.view: memoryview | None = None
+
+    def writable(self) -> bool:
+        return True
+
+    def write(self, data) -> int:
+        self.view = memoryview(data)
+        return self.view.nbytes
+
+
 def _png_at_dpi(fig: Figure, dpi: float):
     """PNG of ``fig`` at ``dpi``, with width/height metadata so it displays at its usual size."""
-    import io
     import struct
     if not fig.axes and not fig.lines:
         return None
     from PIL import Image
-    buf = io.BytesIO()
-    fig.canvas.print_figure(buf, format="png", dpi=dpi, bbox_inches="tight",
+    # the pixels matplotlib's PNG would hold (the same drawing, cropped the same way), taken from
+    # the renderer: no PNG to encode and decode again before it is palettized
+    sink = _RendererBuffer()
+    fig.canvas.print_figure(sink, format="rgba", dpi=dpi, bbox_inches="tight", backend="agg",
                             facecolor=fig.get_facecolor(), edgecolor=fig.get_edgecolor())
+    view, sink.view = sink.view, None
+    if view is None or view.ndim != 3 or view.shape[2] != 4:     # pragma: no cover - matplotlib's contract
+        raise RuntimeError("matplotlib's rgba output is not a (height, width, 4) buffer")
+    height, width = view.shape[:2]
+    image = Image.frombuffer("RGBA", (width, height), view, "raw", "RGBA", 0, 1).convert("RGB")
+    del view
     # a 256-colour palette (no dithering): a plot has few colours, so it looks the same and the
     # 150-dpi file is smaller than the default 100-dpi RGBA one
-    image = Image.open(io.BytesIO(buf.getvalue())).convert("RGB")
     palette = image.quantize(256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+    del image
     out = io.BytesIO()
     palette.save(out, format="PNG", optimize=True)
     data = out.getvalue()
