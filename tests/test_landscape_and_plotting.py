@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ikcourse import PlanarArm
@@ -73,3 +74,49 @@ def test_workspace_and_landscape_drawing():
     im = plot_landscape(ax2, residual_landscape(arm, [1.0, 1.0], 20), degrees=True)
     assert im.get_extent() == pytest.approx([-180, 180, -180, 180])
     fig.canvas.draw()
+
+
+def _landscape_figure(stage):
+    """A figure like notebook 06's: plot_landscape (or the same imshow at ``stage``) and a path."""
+    land = residual_landscape(PlanarArm([2.0, 1.0]), [1.0, 2.0], 120)
+    fig = Figure(figsize=(6, 3))
+    ax = fig.add_subplot()
+    if stage is None:
+        plot_landscape(ax, land, degrees=True)
+    else:
+        ax.imshow(land.norm, origin="lower", extent=land.extent, cmap="viridis", aspect="auto",
+                  interpolation="nearest", interpolation_stage=stage)
+    ax.plot([-1, 0, 1], [1, 0, -1], ".-", color="white")
+    return fig
+
+
+def test_landscape_resampled_before_the_colour_map_has_matplotlibs_default_pixels():
+    # plot_landscape resamples ‖F‖ and then looks colours up (interpolation_stage="data", less
+    # memory); with nearest-neighbour resampling the pixels equal the default RGBA-stage drawing
+    images = []
+    for stage in ("data", "rgba"):
+        canvas = FigureCanvasAgg(_landscape_figure(stage))
+        canvas.figure.set_dpi(150)          # as stored: the map is upsampled (< 3x, so matplotlib's default is RGBA)
+        canvas.draw()
+        images.append(np.asarray(canvas.buffer_rgba()).copy())
+    np.testing.assert_array_equal(images[0], images[1])
+    assert _landscape_figure(None).axes[0].images[0].get_interpolation_stage() == "data"
+
+
+def test_inline_png_is_matplotlibs_png_palettized_byte_for_byte():
+    # _png_at_dpi palettizes the renderer's RGBA directly; the stored bytes must equal those of
+    # the former route (matplotlib's PNG, decoded, converted to RGB, palettized the same way)
+    import io
+    from PIL import Image
+    from ikcourse.plotting import _png_at_dpi
+    fig = _landscape_figure(None)
+    fig.axes[0].set_title("a title, so the tight crop has text at its edge")
+    data, meta = _png_at_dpi(fig, 150)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=150, bbox_inches="tight")
+    rgb = Image.open(io.BytesIO(buf.getvalue())).convert("RGB")
+    palette = rgb.quantize(256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+    reference = io.BytesIO()
+    palette.save(reference, format="PNG", optimize=True)
+    assert data == reference.getvalue()
+    assert (meta["width"], meta["height"]) == tuple(round(v * 100 / 150) for v in rgb.size)
