@@ -235,7 +235,7 @@ def _png_at_dpi(fig: Figure, dpi: float):
     # the pixels matplotlib's PNG would hold (the same drawing, cropped the same way), taken from
     # the renderer: no PNG to encode and decode again before it is palettized
     sink = _RendererBuffer()
-    fig.canvas.print_figure(sink, format="rgba", dpi=dpi, bbox_inches="tight", backend="agg",
+    fig.canvas.print_figure(sink, format="rgba", dpi=dpi, bbox_inches="tight",
                             facecolor=fig.get_facecolor(), edgecolor=fig.get_edgecolor())
     view, sink.view = sink.view, None
     if view is None or view.ndim != 3 or view.shape[2] != 4:     # pragma: no cover - matplotlib's contract
