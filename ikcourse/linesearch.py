@@ -182,56 +182,63 @@ def newton_line_search(arm, target: ArrayLike, q0: ArrayLike, *, tol: float = 1e
         raise ValueError(f"target must have as many values as q0 has joints (Newton needs a square J), "
                          f"got target shape {target.shape} and q0 shape {q.shape}")
     batch = np.broadcast_shapes(q.shape[:-1], target.shape[:-1])
-    q = np.broadcast_to(q, batch + q.shape[-1:]).copy()
     n = q.shape[-1]
+    # Flat rows, and only the rows still iterating are computed: every row's arithmetic is the
+    # same as a whole-batch step would do, so the answers are those of iterating everything.
+    q = np.broadcast_to(q, batch + (n,)).reshape(-1, n).copy()
+    rows = target if target.ndim == 1 else np.broadcast_to(target, batch + target.shape[-1:]).reshape(q.shape[0], -1)
 
-    def norm_F(q_):
-        return np.linalg.norm(arm.residual(q_, target, task), axis=-1)
+    def norm_F(q_, at):
+        return np.linalg.norm(arm.residual(q_, rows if rows.ndim == 1 else rows[at], task), axis=-1)
 
-    e = norm_F(q)
+    everyone = np.arange(q.shape[0])
+    e = norm_F(q, everyone)
     errors, steps = ([e.copy()], []) if history else (None, None)
-    active = e > tol
-    reason = np.where(active, "max_iter", "converged").astype("<U9")
-    iterations = np.zeros(batch, dtype=int)
+    reason = np.where(e > tol, "max_iter", "converged").astype("<U9")
+    iterations = np.zeros(q.shape[0], dtype=int)
+    live = np.flatnonzero(e > tol)                    # indices of the rows still iterating
     for _ in range(max_iter):
-        if not active.any():
+        if not live.size:
             break
-        F = arm.residual(q, target, task)
-        J = arm.jacobian(q, task)
+        q_live = q[live]
+        F = arm.residual(q_live, rows if rows.ndim == 1 else rows[live], task)
+        J = arm.jacobian(q_live, task)
         scale = np.abs(J).max(axis=(-2, -1)) ** n
-        singular = active & (np.abs(np.linalg.det(J)) <= rcond * np.maximum(scale, 1e-300))
-        reason[singular] = "singular"
-        active &= ~singular
-        J_safe = np.where(active[..., None, None], J, np.eye(n))
-        d = -np.linalg.solve(J_safe, F[..., None])[..., 0]
-        phi0 = 0.5 * e**2
-        alpha = np.where(active, 1.0, np.nan)
-        searching = active.copy()
-        q_new = q.copy()
-        while searching.any():
-            trial = q + np.where(searching, alpha, 0.0)[..., None] * d
-            phi = 0.5 * norm_F(trial) ** 2
-            ok = searching & ((phi <= (1.0 - 2.0 * c1 * alpha) * phi0) | (not line_search))
-            q_new[ok] = trial[ok]
-            searching &= ~ok
-            alpha = np.where(searching, alpha * shrink, alpha)
-            give_up = searching & (alpha < min_step)
-            reason[give_up] = "stalled"
-            alpha[give_up] = np.nan
-            searching &= ~give_up
-        moved = active & np.isfinite(alpha)
-        active &= moved
-        q = np.where(moved[..., None], q_new, q)
-        iterations += moved
-        e = np.where(moved, norm_F(q), e)
-        converged = moved & (e <= tol)
-        reason[converged] = "converged"
-        active &= ~converged
+        singular = np.abs(np.linalg.det(J)) <= rcond * np.maximum(scale, 1e-300)
+        reason[live[singular]] = "singular"
+        live, q_live, F, J = live[~singular], q_live[~singular], F[~singular], J[~singular]
+        d = -np.linalg.solve(J, F[..., None])[..., 0]
+        phi0 = 0.5 * e[live] ** 2
+        alpha = np.ones(live.size)
+        q_new = q_live.copy()
+        searching = np.arange(live.size)              # positions in `live` still backtracking
+        while searching.size:
+            trial = q_live[searching] + alpha[searching, None] * d[searching]
+            phi = 0.5 * norm_F(trial, live[searching]) ** 2
+            ok = (phi <= (1.0 - 2.0 * c1 * alpha[searching]) * phi0[searching]) | (not line_search)
+            q_new[searching[ok]] = trial[ok]
+            searching = searching[~ok]
+            alpha[searching] *= shrink
+            give_up = alpha[searching] < min_step
+            reason[live[searching[give_up]]] = "stalled"
+            alpha[searching[give_up]] = np.nan
+            searching = searching[~give_up]
+        moved = np.isfinite(alpha)
+        live, q_new, alpha = live[moved], q_new[moved], alpha[moved]
+        q[live] = q_new
+        iterations[live] += 1
+        e[live] = norm_F(q_new, live)
+        converged = e[live] <= tol
+        reason[live[converged]] = "converged"
         if history:
             errors.append(e.copy())
-            steps.append(np.where(moved, alpha, np.nan))
+            step = np.full(q.shape[0], np.nan)
+            step[live] = alpha
+            steps.append(step)
+        live = live[~converged]
+    q, reason, iterations, e = (x.reshape(batch + x.shape[1:]) for x in (q, reason, iterations, e))
     if history:
-        errors = np.array(errors)
-        steps = np.array(steps) if steps else np.zeros((0,) + batch)
+        errors = np.array(errors).reshape((-1,) + batch)
+        steps = np.array(steps).reshape((-1,) + batch) if steps else np.zeros((0,) + batch)
     return LineSearchResult(q=q, success=reason == "converged", reason=reason, iterations=iterations,
                             residual=e, errors=errors, steps=steps)
