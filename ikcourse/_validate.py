@@ -7,6 +7,7 @@ the argument, never a NumPy broadcasting error or a silent NaN.
 
 from __future__ import annotations
 
+import math
 import numbers
 
 import numpy as np
@@ -51,10 +52,13 @@ def as_float_array(value, name: str, *, last_dim: int | tuple[int, ...] | None =
 
 def positive_float(value, name: str, *, allow_zero: bool = False) -> float:
     """Return ``value`` as a finite float > 0 (or >= 0) or raise ``ValueError`` naming it."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+    if type(value) is float:        # the usual case, without the (slow) abstract-class check
+        v = value
+    elif isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ValueError(f"{name} must be a real number, got {value!r}")
-    v = float(value)
-    if not np.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
+    else:
+        v = float(value)
+    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
         bound = ">= 0" if allow_zero else "> 0"
         raise ValueError(f"{name} must be finite and {bound}, got {value!r}")
     return v

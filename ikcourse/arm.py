@@ -159,7 +159,7 @@ class PlanarArm:
         """The absolute angles φ1..φn of configurations ``q`` (..., n), links first: shape
         (n, ...), contiguous. The same sums, in the same order, as ``np.cumsum(q, axis=-1)``
         (so the same bits), without cumsum's slow pass along a short last axis."""
-        by_joint = np.moveaxis(q, -1, 0)
+        by_joint = q.transpose((q.ndim - 1,) + tuple(range(q.ndim - 1)))   # (np.moveaxis, faster)
         phi = np.empty(by_joint.shape)
         phi[0] = by_joint[0]
         for i in range(1, self.n):

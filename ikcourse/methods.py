@@ -100,6 +100,13 @@ class Method:
         The keyword options the method accepts, with their defaults.
     init_state : callable, optional
         ``init_state(N, options) -> dict`` of per-problem arrays (leading axis N).
+    kernel : callable, optional
+        A faster form of ``step`` for the loop of :func:`~ikcourse.solvers.solve` (the
+        built-in rules have one): ``kernel(J, F, F_norm, state, options) -> (h, h_norm,
+        singular)``, given ``F_norm`` = ‖F‖ per problem (the loop has it already) and called
+        inside ``np.errstate(all="ignore")``; it returns ‖h‖ per problem too, and its
+        ``singular`` already flags every problem whose step is not finite (its ``h`` set to
+        0, ``h_norm`` arbitrary there). ``step`` must give the same ``h`` and ``singular``.
     """
 
     name: str
@@ -107,6 +114,7 @@ class Method:
     square: bool = False
     options: dict = field(default_factory=dict)
     init_state: Callable[[int, dict], dict] | None = None
+    kernel: Callable | None = None
 
 
 #: The registry of step rules, by name. Extend it with :func:`register_method`.
@@ -161,29 +169,48 @@ def newton_step(J: np.ndarray, F: np.ndarray, state: dict, options: dict
     >>> h.tolist(), singular.tolist()
     ([[1.0, 0.5], [0.0, 0.0]], [False, True])
     """
-    rcond = positive_float(options.get("rcond", SINGULAR_RCOND), "rcond", allow_zero=True)
-    singular = np.zeros(F.shape[0], dtype=bool)
-    h = np.zeros(F.shape)
     with np.errstate(all="ignore"):
-        if 0 < F.shape[-1] <= _SMALL and F.shape[0] >= _SMALL_BATCH[F.shape[-1]]:
-            # LAPACK's arithmetic element by element (the same bits); an exactly singular
-            # system gives a step that is not finite, flagged below
-            h = _lu_solve_small(J, F)
-        else:
-            try:
-                h = np.linalg.solve(J, F[..., None])[..., 0]
-            except np.linalg.LinAlgError:  # some matrix has an exactly zero pivot
-                exact = np.linalg.det(J) == 0
-                singular |= exact
-                good = np.flatnonzero(~exact)
-                if good.size:
-                    h[good] = np.linalg.solve(J[good], F[good][..., None])[..., 0]
-        size = _row_norm(h)
-        huge = _row_norm(F) <= rcond * np.sqrt(np.einsum("kij,kij->k", J, J)) * size
-        singular |= (huge & (size > 0)) | ~_rows_finite(h)
+        h, _, singular = _newton_kernel(J, F, _row_norm(F), state, options)
+    return h, singular
+
+
+def _newton_kernel(J: np.ndarray, F: np.ndarray, fn: np.ndarray, state: dict, options: dict
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`newton_step` as the loop calls it (see :class:`Method`, ``kernel``): ``fn`` = ‖F‖."""
+    rcond = positive_float(options.get("rcond", SINGULAR_RCOND), "rcond", allow_zero=True)
+    K, n = F.shape
+    exact = None
+    if 0 < n <= _SMALL and K >= _SMALL_BATCH[n]:
+        # LAPACK's arithmetic element by element (the same bits); an exactly singular
+        # system gives a step that is not finite, flagged below
+        h = _lu_solve_small(J, F)
+    else:
+        try:
+            h = np.linalg.solve(J, F[..., None])[..., 0]
+        except np.linalg.LinAlgError:  # some matrix has an exactly zero pivot
+            exact = np.linalg.det(J) == 0
+            h = np.zeros(F.shape)
+            good = np.flatnonzero(~exact)
+            if good.size:
+                h[good] = np.linalg.solve(J[good], F[good][..., None])[..., 0]
+    hn = _row_norm(h)
+    singular = (fn <= rcond * np.sqrt(np.einsum("kij,kij->k", J, J)) * hn) & (hn > 0)
+    _flag_not_finite(h, hn, singular)
+    if exact is not None:
+        singular |= exact
     if singular.any():
         h[singular] = 0.0
-    return h, singular
+    return h, hn, singular
+
+
+def _flag_not_finite(h: np.ndarray, hn: np.ndarray, singular: np.ndarray) -> None:
+    """``singular |= ~_rows_finite(h)`` (in place), given ``hn`` = ‖h‖ per row: a row with a
+    value that is not finite has a norm that is not finite, so only those rows are looked at
+    (a finite row whose norm overflows is not flagged)."""
+    suspect = ~np.isfinite(hn)
+    if suspect.any():
+        rows = np.flatnonzero(suspect)
+        singular[rows] |= ~_rows_finite(h[rows])
 
 
 def _row_norm(x: np.ndarray) -> np.ndarray:
@@ -195,19 +222,25 @@ def _row_norm(x: np.ndarray) -> np.ndarray:
     3-element axis. Few rows, or longer ones, go to numpy's own reduction."""
     if x.ndim != 2 or not 0 < x.shape[-1] < 8 or x.shape[0] < 64:
         return np.sqrt(np.add.reduce(x * x, axis=-1))
-    acc = x[:, 0] * x[:, 0]
-    for i in range(1, x.shape[-1]):
-        acc = acc + x[:, i] * x[:, i]
-    return np.sqrt(acc)
+    sq = x * x
+    if x.shape[-1] == 1:
+        return np.sqrt(sq[:, 0])
+    acc = sq[:, 0] + sq[:, 1]
+    for i in range(2, x.shape[-1]):
+        acc += sq[:, i]
+    return np.sqrt(acc, out=acc)
 
 
 def _rows_finite(x: np.ndarray) -> np.ndarray:
     """``np.all(np.isfinite(x), axis=-1)`` for x (K, d), column by column."""
     if x.ndim != 2 or x.shape[-1] == 0 or x.shape[-1] > 8 or x.shape[0] < 64:
         return np.all(np.isfinite(x), axis=-1)
-    ok = np.isfinite(x[:, 0])
-    for i in range(1, x.shape[-1]):
-        ok &= np.isfinite(x[:, i])
+    finite = np.isfinite(x)
+    if x.shape[-1] == 1:
+        return finite[:, 0]
+    ok = finite[:, 0] & finite[:, 1]
+    for i in range(2, x.shape[-1]):
+        ok &= finite[:, i]
     return ok
 
 
@@ -339,57 +372,79 @@ def damped_step(J: np.ndarray, F: np.ndarray, damping: np.ndarray | float) -> np
     >>> bool(np.isfinite(damped_step(1e3 * J, np.array([[0.0, 1.0]]), 1e-12)).all())  # λ² lost
     True
     """
+    with np.errstate(all="ignore"):
+        return _damped_kernel(J, F, damping)[0]
+
+
+def _damped_kernel(J: np.ndarray, F: np.ndarray, damping: np.ndarray | float
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`damped_step` and the norm of each step, ``(h, ‖h‖)``; inside ``np.errstate``."""
     K, m, n = J.shape
     if isinstance(damping, np.ndarray) and damping.shape == (K,) and damping.dtype == float:
         lam = damping                         # (only read)
     else:
         lam = np.array(np.broadcast_to(np.asarray(damping, dtype=float), (K,)))
     h = _damped_solve(J, F, lam)
-    bad = ~_rows_finite(h)
+    hn = _row_norm(h)
+    bad = np.zeros(K, dtype=bool)
+    _flag_not_finite(h, hn, bad)
     if bad.any():
         # singular in floating point (λ² lost next to ‖J‖²): redo those problems alone, with
         # the smallest damping that keeps J Jᵀ + λ² I invertible; the others are untouched
         floor = DAMPING_FLOOR * np.linalg.norm(J[bad], axis=(-2, -1))
         lam_b = np.maximum(lam[bad], np.where(floor > 0, floor, 1.0))
         h[bad] = _damped_solve(J[bad], F[bad], lam_b)
-    return h
+        hn[bad] = _row_norm(h[bad])
+    return h, hn
 
 
 def _damped_solve(J: np.ndarray, F: np.ndarray, lam: np.ndarray) -> np.ndarray:
-    """The damped solve for K problems; NaN rows where a matrix is singular (never raises)."""
+    """The damped solve for K problems; NaN rows where a matrix is singular (never raises).
+    Call it inside ``np.errstate(all="ignore")``."""
     K, m, n = J.shape
     lam2 = lam ** 2
     Jt = np.swapaxes(J, -1, -2)
-    with np.errstate(all="ignore"):
-        # J Jᵀ + λ² I (or Jᵀ J + λ² I): λ² added on the diagonal, 0.0 elsewhere (as the sum
-        # with λ² · np.eye would: the same bits, without forming that K x s x s array)
-        A = J @ Jt if m <= n else Jt @ J
-        A += 0.0
-        for i in range(min(m, n)):
-            A[:, i, i] += lam2
-        rhs = F[..., None] if m <= n else Jt @ F[..., None]
-        if 0 < min(m, n) <= _SMALL and K >= _SMALL_BATCH[min(m, n)]:
-            # LAPACK's arithmetic element by element (the same bits); not finite where singular
-            y = _lu_solve_small(A, rhs[..., 0])
-            if m > n:
-                return y
-            h = np.empty((K, n))
-            for j in range(n):           # Jᵀ y, summed in the order of the matmul's
-                acc = J[:, 0, j] * y[:, 0]
-                for i in range(1, m):
-                    acc = acc + J[:, i, j] * y[:, i]
-                h[:, j] = acc
-            return h
-        try:
-            y = np.linalg.solve(A, rhs)
-        except np.linalg.LinAlgError:      # an exactly zero pivot somewhere: one by one
-            y = np.full(rhs.shape, np.nan)
-            for k in range(K):
-                try:
-                    y[k] = np.linalg.solve(A[k], rhs[k])
-                except np.linalg.LinAlgError:
-                    pass
-        return (Jt @ y)[..., 0] if m <= n else y[..., 0]
+    s = min(m, n)
+    # J Jᵀ + λ² I (or Jᵀ J + λ² I): λ² added on the diagonal, 0.0 elsewhere (as the sum
+    # with λ² · np.eye would: the same bits, without forming that K x s x s array)
+    A = J @ Jt if m <= n else Jt @ J
+    if 0 < s <= _SMALL and K >= _SMALL_BATCH[s]:
+        # LAPACK's arithmetic element by element (the same bits); not finite where singular.
+        # The augmented rows [A + 0.0 | rhs], rows and columns first, for _lu_solve3
+        if s == 3:
+            M = np.empty((3, 4, K))
+            np.add(A.transpose(1, 2, 0), 0.0, out=M[:, :3])
+            for i in range(3):
+                M[i, i] += lam2
+            M[:, 3] = F.T if m <= n else (Jt @ F[..., None])[..., 0].T
+            y = _lu_solve3(M)                 # (3, K)
+        else:
+            A += 0.0
+            for i in range(s):
+                A[:, i, i] += lam2
+            rhs = F if m <= n else (Jt @ F[..., None])[..., 0]
+            y = _lu_solve_small(A, rhs).T     # (s, K)
+        if m > n:
+            return y.T
+        # Jᵀ y, summed in the order of the matmul's: h = Σ_i J[:, i, :] y_i
+        h = J[:, 0] * y[0][:, None]
+        for i in range(1, m):
+            h += J[:, i] * y[i][:, None]
+        return h
+    A += 0.0
+    for i in range(s):
+        A[:, i, i] += lam2
+    rhs = F[..., None] if m <= n else Jt @ F[..., None]
+    try:
+        y = np.linalg.solve(A, rhs)
+    except np.linalg.LinAlgError:      # an exactly zero pivot somewhere: one by one
+        y = np.full(rhs.shape, np.nan)
+        for k in range(K):
+            try:
+                y[k] = np.linalg.solve(A[k], rhs[k])
+            except np.linalg.LinAlgError:
+                pass
+    return (Jt @ y)[..., 0] if m <= n else y[..., 0]
 
 
 def transpose_step(J: np.ndarray, F: np.ndarray, state: dict, options: dict
@@ -495,14 +550,23 @@ def dls_step(J: np.ndarray, F: np.ndarray, state: dict, options: dict
     >>> h.round(6).tolist()                                    # no jump along the weak axis
     [[0.990099, 0.0]]
     """
+    with np.errstate(all="ignore"):
+        h, _, singular = _dls_kernel(J, F, _row_norm(F), state, options)
+    return h, singular
+
+
+def _dls_kernel(J: np.ndarray, F: np.ndarray, fn: np.ndarray, state: dict, options: dict
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`dls_step` as the loop calls it (see :class:`Method`, ``kernel``): ``fn`` = ‖F‖."""
     lam = damping_value(options.get("damping", DLS_DAMPING))
     rcond = positive_float(options.get("rcond", GRADIENT_RCOND), "rcond", allow_zero=True)
-    h = damped_step(J, F, lam)
+    h, hn = _damped_kernel(J, F, lam)
     g = np.einsum("kmn,km->kn", J, F)
-    singular = _no_descent(J, F, g, rcond) | ~_rows_finite(h)
+    singular = _no_descent(J, F, g, rcond, fn)
+    _flag_not_finite(h, hn, singular)
     if singular.any():
         h[singular] = 0.0
-    return h, singular
+    return h, hn, singular
 
 
 def lm_init(N: int, options: dict) -> dict:
@@ -552,41 +616,54 @@ def lm_step(J: np.ndarray, F: np.ndarray, state: dict, options: dict
     >>> h.round(4).tolist(), state["damping"].round(4).tolist()
     ([[0.9901, 0.0]], [0.1])
     """
+    with np.errstate(all="ignore"):
+        h, _, singular = _lm_kernel(J, F, _row_norm(F), state, options)
+    return h, singular
+
+
+def _lm_kernel(J: np.ndarray, F: np.ndarray, err: np.ndarray, state: dict, options: dict
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`lm_step` as the loop calls it (see :class:`Method`, ``kernel``): ``err`` = ‖F‖."""
     up = positive_float(options.get("up", LM_UP), "up")
     down = positive_float(options.get("down", LM_DOWN), "down")
     if up <= 1 or down <= 1:
         raise ValueError(f"up and down must be > 1, got up={up!r}, down={down!r}")
     rcond = positive_float(options.get("rcond", GRADIENT_RCOND), "rcond", allow_zero=True)
     K, m, n = J.shape
-    err = _row_norm(F)
     if "applied_step" not in state:
         state["applied_step"] = np.zeros((K, n))
     lam, base, returning = state["damping"], state["base_error"], state["returning"]
     judged = ~returning & np.isfinite(base)
     worse = judged & (err >= base)
     better = judged & ~worse
-    lam[worse] *= up
-    lam[better] = np.maximum(lam[better] / down, LM_MIN_DAMPING)
-    h = damped_step(J, F, lam)
+    # λ ← λ·up where worse, λ ← max(λ / down, LM_MIN_DAMPING) where better (in place)
+    np.multiply(lam, up, out=lam, where=worse)
+    np.divide(lam, down, out=lam, where=better)
+    np.maximum(lam, LM_MIN_DAMPING, out=lam, where=better)
+    h, hn = _damped_kernel(J, F, lam)
     g = np.einsum("kmn,km->kn", J, F)
-    singular = _no_descent(J, F, g, rcond, err) & ~worse
+    kept = ~worse
+    singular = _no_descent(J, F, g, rcond, err) & kept
     back = np.flatnonzero(worse)
     if back.size:
         h[back] = -state["applied_step"][back]
-    base[~worse] = err[~worse]
-    returning[:] = worse
-    singular |= ~_rows_finite(h)
+        hn[back] = _row_norm(h[back])
+    np.copyto(base, err, where=kept)
+    returning[...] = worse
+    _flag_not_finite(h, hn, singular)
     if singular.any():
         h[singular] = 0.0
     state["applied_step"] = h.copy()
-    return h, singular
+    return h, hn, singular
 
 
 # ---------------------------------------------------------------------------- registered rules
-register_method(Method("newton", newton_step, square=True, options={"rcond": SINGULAR_RCOND}))
+register_method(Method("newton", newton_step, square=True, options={"rcond": SINGULAR_RCOND},
+                       kernel=_newton_kernel))
 register_method(Method("transpose", transpose_step, options={"rcond": GRADIENT_RCOND}))
 register_method(Method("pinv", pinv_step, options={"rcond": PINV_RCOND}))
-register_method(Method("dls", dls_step, options={"damping": DLS_DAMPING, "rcond": GRADIENT_RCOND}))
+register_method(Method("dls", dls_step, options={"damping": DLS_DAMPING, "rcond": GRADIENT_RCOND},
+                       kernel=_dls_kernel))
 register_method(Method("lm", lm_step, options={"damping": LM_DAMPING, "up": LM_UP,
                                                "down": LM_DOWN, "rcond": GRADIENT_RCOND},
-                       init_state=lm_init))
+                       init_state=lm_init, kernel=_lm_kernel))

@@ -45,6 +45,7 @@ Methods beyond Newton (``"transpose"``, ``"pinv"``, ``"dls"``, ``"lm"``) are in
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -258,6 +259,16 @@ def _iterate(arm: Any, tgt: np.ndarray, q: np.ndarray, task: str, rule: Method, 
     fused = getattr(arm, "_residual_jacobian", None)
     if not callable(fused):
         fused = None
+    kernel = rule.kernel
+    # the built-in rules' kernels are called inside one np.errstate for the whole loop
+    with np.errstate(all="ignore") if kernel is not None else contextlib.nullcontext():
+        return _loop(arm, tgt, q, task, rule, opts, tol, max_iter, record, reason, done, limits,
+                     fused, kernel)
+
+
+def _loop(arm, tgt, q, task, rule, opts, tol, max_iter, record, reason, done, limits, fused, kernel):
+    """The body of :func:`_iterate`."""
+    N, n = q.shape
     if fused is not None and N:
         F, J0 = fused(q, tgt, task)
     else:
@@ -286,7 +297,7 @@ def _iterate(arm: Any, tgt: np.ndarray, q: np.ndarray, task: str, rule: Method, 
         if idx.size == 0:
             break
         conv = ea <= tol
-        if conv.any():
+        if np.count_nonzero(conv):
             reason[idx[conv]] = "converged"
             leave(np.flatnonzero(conv), k)
             keep = np.flatnonzero(~conv)        # (integer takes: faster than boolean masks)
@@ -297,21 +308,26 @@ def _iterate(arm: Any, tgt: np.ndarray, q: np.ndarray, task: str, rule: Method, 
         if k == max_iter or idx.size == 0:
             break  # the rest keep reason "max_iter"
         J = np.asarray(arm.jacobian(qa, task), dtype=float) if Ja is None else Ja
-        h, singular = rule.step(J, Fa, sa, opts)
-        singular = singular | ~_rows_finite(h)
-        small = STALL_STEP * (1.0 + _row_norm(qa))
-        short = _row_norm(h) <= small            # "tiny" unless singular
+        if kernel is not None:
+            h, hn, singular = kernel(J, Fa, ea, sa, opts)
+        else:
+            h, singular = rule.step(J, Fa, sa, opts)
+            singular = singular | ~_rows_finite(h)
+            hn = _row_norm(h)
         if limits is None:
+            short = _short(hn, qa)              # "tiny" unless singular
             q_new = qa - h
             stop = singular | short
             blocked = None
         else:
+            small = STALL_STEP * (1.0 + _row_norm(qa))
+            short = hn <= small
             q_new = np.clip(qa - h, limits[0], limits[1])
             blocked = ~singular & ~short & (_row_norm(qa - q_new) <= small)
             if "applied_step" in sa:
                 sa["applied_step"] = qa - q_new
             stop = singular | short | blocked
-        if stop.any():
+        if np.count_nonzero(stop):
             reason[idx[singular]] = "singular"
             reason[idx[~singular & short]] = "stalled"
             if blocked is not None:
@@ -339,6 +355,22 @@ def _iterate(arm: Any, tgt: np.ndarray, q: np.ndarray, task: str, rule: Method, 
                     axis=-1)
         reason[np.isin(reason, ("max_iter", "stalled")) & at] = "limits"
     return F, err, iterations, hist_q, hist_e
+
+
+def _short(hn: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """``hn <= STALL_STEP * (1 + ‖q‖)`` per row (the stall test), the same answer with fewer
+    operations: ‖q‖ ≤ n max|q| (and twice the bound covers every rounding), so only rows with
+    ``hn`` below the bound for the largest |q| are looked at (usually none)."""
+    n = q.shape[-1]
+    top = float(np.abs(q).max()) if q.size else 0.0
+    bound = 2.0 * STALL_STEP * (1.0 + n * top)
+    if not np.isfinite(bound):
+        return hn <= STALL_STEP * (1.0 + _row_norm(q))
+    short = hn <= bound
+    if np.count_nonzero(short):
+        rows = np.flatnonzero(short)
+        short[rows] = hn[rows] <= STALL_STEP * (1.0 + _row_norm(q[rows]))
+    return short
 
 
 # ---------------------------------------------------------------------------- solve
