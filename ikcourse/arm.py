@@ -317,27 +317,34 @@ class PlanarArm:
         validated here. The same bits (and memory layout) as the two public methods: the
         same sums in the same order, the same cos/sin of contiguous link-major angles."""
         n, K, m = self.n, q.shape[0], TASK_DIM[task]
-        phi = self._link_angles(q)                      # (n, K)
-        cs = np.empty((2, n, K))
-        np.cos(phi, out=cs[0])
-        np.sin(phi, out=cs[1])
-        lc = cs * self._lengths[:, None]                # L_i cos φ_i, L_i sin φ_i
-        tip = lc[:, 0]
-        for i in range(1, n):                           # the tip, from the base outwards
-            tip = tip + lc[:, i]
+        phi = np.empty((n, K))                          # (n, K), as _link_angles
+        phi[0] = q[:, 0]
+        for i in range(1, n):
+            np.add(phi[i - 1], q[:, i], out=phi[i])
+        lc = np.empty((2, n, K))
+        np.cos(phi, out=lc[0])
+        np.sin(phi, out=lc[1])
+        lc *= self._lengths[:, None]                    # L_i cos φ_i, L_i sin φ_i
+        tip = lc[:, 0] + lc[:, 1] if n > 1 else lc[:, 0]
+        for i in range(2, n):                           # the tip, from the base outwards
+            tip += lc[:, i]
         F = np.empty((K, m))
-        np.subtract(tip[0], target[:, 0], out=F[:, 0])
-        np.subtract(tip[1], target[:, 1], out=F[:, 1])
+        np.subtract(tip, target[:, :2].T, out=F[:, :2].T)
         if m == 3:                                      # wrap_angle, inlined
-            w = np.remainder((phi[n - 1] - target[:, 2]) + np.pi, 2 * np.pi) - np.pi
-            F[:, 2] = np.where(w == -np.pi, np.pi, w)
+            w = F[:, 2]
+            np.subtract(phi[n - 1], target[:, 2], out=w)
+            w += np.pi
+            np.remainder(w, 2 * np.pi, out=w)
+            w -= np.pi
+            np.copyto(w, np.pi, where=w == -np.pi)
         back = np.empty((2, n, K))                      # Jacobian columns, from the tip inwards
         back[:, n - 1] = lc[:, n - 1]
         for i in range(n - 2, -1, -1):
             np.add(back[:, i + 1], lc[:, i], out=back[:, i])
         J = np.empty((K, m, n))
-        J[:, 0] = (0.0 - back[1]).T                     # 0.0 - x avoids printing -0.0
-        J[:, 1] = back[0].T
+        by_row = J.transpose(1, 2, 0)                   # (m, n, K), a view
+        np.subtract(0.0, back[1], out=by_row[0])        # 0.0 - x avoids printing -0.0
+        by_row[1] = back[0]
         if m == 3:
             J[:, 2] = 1.0
         return F, J

@@ -46,6 +46,7 @@ Examples
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -207,9 +208,10 @@ def _flag_not_finite(h: np.ndarray, hn: np.ndarray, singular: np.ndarray) -> Non
     """``singular |= ~_rows_finite(h)`` (in place), given ``hn`` = ‖h‖ per row: a row with a
     value that is not finite has a norm that is not finite, so only those rows are looked at
     (a finite row whose norm overflows is not flagged)."""
-    suspect = ~np.isfinite(hn)
-    if suspect.any():
-        rows = np.flatnonzero(suspect)
+    if math.isfinite(np.add.reduce(hn)):      # (a sum of norms is finite when every norm is)
+        return
+    rows = np.flatnonzero(~np.isfinite(hn))
+    if rows.size:
         singular[rows] |= ~_rows_finite(h[rows])
 
 
@@ -291,25 +293,28 @@ def _lu_solve3(M: np.ndarray) -> np.ndarray:
     p2 = m[2] > np.maximum(m[0], m[1])
     p1 &= ~p2
     R0 = np.where(p2, M[2], np.where(p1, M[1], M[0]))           # the pivot row (4, K)
-    B = np.where(np.stack([p1, p2])[:, None, :], M[0], M[1:])    # rows 1, 2 after the exchange
     u00, u01, u02, f0 = R0
-    l = B[:, 0] * (1.0 / u00)                  # the multipliers of rows 1, 2
-    W = np.empty((2, 5) + l.shape[1:])
-    np.subtract(B[:, 1], l * u01, out=W[:, 0])  # column 1 eliminated
-    W[:, 1] = l
-    W[:, 2] = B[:, 2]
-    np.multiply(l, u02, out=W[:, 3])           # column 2 waits: LAPACK sums l20 u02 + l21 u12
-    np.subtract(B[:, 3], l * f0, out=W[:, 4])  # the right-hand side eliminated
+    r00 = 1.0 / u00
+    # rows 1 and 2 after the exchange, eliminated: W[i] = (a_i1 - l u01, a_i2, l u02, b_i - l f0)
+    # (column 2 waits: LAPACK sums l20 u02 + l21 u12)
+    W = np.empty((2, 4) + u00.shape)
+    for i, (swap, row) in enumerate(((p1, M[1]), (p2, M[2]))):
+        B = np.where(swap, M[0], row)
+        l = B[0] * r00                         # the multiplier
+        np.subtract(B[1], l * u01, out=W[i, 0])
+        W[i, 1] = B[2]
+        np.multiply(l, u02, out=W[i, 2])
+        np.subtract(B[3], l * f0, out=W[i, 3])
     t = np.abs(W[:, 0])
     q = t[1] > t[0]
     P = np.where(q, W[1], W[0])                # the second pivot row
     O = np.where(q, W[0], W[1])
-    u11, _, t1, s1, y1 = P
-    o, _, t2, s2, f2 = O
+    u11, t1, s1, y1 = P
+    o, t2, s2, f2 = O
     l21 = o * (1.0 / u11)
     u12 = t1 - s1
     u22 = t2 - (s2 + l21 * u12)
-    x = np.empty((3,) + l.shape[1:])
+    x = np.empty((3,) + u00.shape)
     np.divide(f2 - y1 * l21, u22, out=x[2])
     np.divide(y1 - x[2] * u12, u11, out=x[1])
     np.divide((f0 - x[2] * u02) - x[1] * u01, u00, out=x[0])

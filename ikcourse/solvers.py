@@ -46,6 +46,7 @@ Methods beyond Newton (``"transpose"``, ``"pinv"``, ``"dls"``, ``"lm"``) are in
 from __future__ import annotations
 
 import contextlib
+import math
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -364,7 +365,7 @@ def _short(hn: np.ndarray, q: np.ndarray) -> np.ndarray:
     n = q.shape[-1]
     top = float(np.abs(q).max()) if q.size else 0.0
     bound = 2.0 * STALL_STEP * (1.0 + n * top)
-    if not np.isfinite(bound):
+    if not math.isfinite(bound):
         return hn <= STALL_STEP * (1.0 + _row_norm(q))
     short = hn <= bound
     if np.count_nonzero(short):
