@@ -344,6 +344,24 @@ def _no_descent(J: np.ndarray, F: np.ndarray, g: np.ndarray, rcond: float,
                 fn: np.ndarray | None = None) -> np.ndarray:
     """Mask (K,) of problems whose gradient g = JᵀF vanishes while F does not (``fn``: ‖F‖)."""
     fn = _row_norm(F) if fn is None else fn
+    K, m, n = J.shape
+    top = float(np.abs(J).max()) if K >= 64 else math.inf
+    if not math.isfinite(top):               # (few problems: the test itself)
+        return _no_descent_rows(J, g, rcond, fn)
+    # ‖J‖_F ≤ √(mn) max|J| and ‖g‖ ≥ |g_0| (the margin covers every rounding, the 1e-150
+    # underflow): only problems below that bound can fail the test (usually none), and only
+    # they are tested
+    ceiling = rcond * math.sqrt(m * n) * top * (1.0 + 1e-6) * fn
+    ceiling += 1e-150
+    rows = np.flatnonzero(np.abs(g[:, 0]) <= ceiling)
+    out = np.zeros(K, dtype=bool)
+    if rows.size:
+        out[rows] = _no_descent_rows(J[rows], g[rows], rcond, fn[rows])
+    return out
+
+
+def _no_descent_rows(J: np.ndarray, g: np.ndarray, rcond: float, fn: np.ndarray) -> np.ndarray:
+    """The test of :func:`_no_descent` itself."""
     return (_row_norm(g) <= rcond * np.sqrt(np.einsum("kij,kij->k", J, J)) * fn) & (fn > 0)
 
 
@@ -623,7 +641,7 @@ def lm_step(J: np.ndarray, F: np.ndarray, state: dict, options: dict
     """
     with np.errstate(all="ignore"):
         h, _, singular = _lm_kernel(J, F, _row_norm(F), state, options)
-    return h, singular
+    return h.copy(), singular        # (the state keeps h itself)
 
 
 def _lm_kernel(J: np.ndarray, F: np.ndarray, err: np.ndarray, state: dict, options: dict
@@ -658,7 +676,7 @@ def _lm_kernel(J: np.ndarray, F: np.ndarray, err: np.ndarray, state: dict, optio
     _flag_not_finite(h, hn, singular)
     if singular.any():
         h[singular] = 0.0
-    state["applied_step"] = h.copy()
+    state["applied_step"] = h        # (the loop does not change h in place)
     return h, hn, singular
 
 
