@@ -405,6 +405,8 @@ def _damped_kernel(J: np.ndarray, F: np.ndarray, damping: np.ndarray | float
     K, m, n = J.shape
     if isinstance(damping, np.ndarray) and damping.shape == (K,) and damping.dtype == float:
         lam = damping                         # (only read)
+    elif type(damping) is float:
+        lam = np.full(K, damping)
     else:
         lam = np.array(np.broadcast_to(np.asarray(damping, dtype=float), (K,)))
     h = _damped_solve(J, F, lam)
@@ -455,8 +457,8 @@ def _damped_solve(J: np.ndarray, F: np.ndarray, lam: np.ndarray) -> np.ndarray:
             h += J[:, i] * y[i][:, None]
         return h
     A += 0.0
-    for i in range(s):
-        A[:, i, i] += lam2
+    if s:
+        A.reshape(K, s * s)[:, ::s + 1] += lam2[:, None]     # the diagonal (A is contiguous)
     rhs = F[..., None] if m <= n else Jt @ F[..., None]
     try:
         y = np.linalg.solve(A, rhs)
