@@ -665,20 +665,14 @@ def _lm_kernel(J: np.ndarray, F: np.ndarray, err: np.ndarray, state: dict, optio
     np.multiply(lam, up, out=lam, where=worse)
     np.divide(lam, down, out=lam, where=better)
     np.maximum(lam, LM_MIN_DAMPING, out=lam, where=better)
+    h, hn = _damped_kernel(J, F, lam)
+    g = np.einsum("kmn,km->kn", J, F)
     kept = ~worse
+    singular = _no_descent(J, F, g, rcond, err) & kept
     back = np.flatnonzero(worse)
-    if back.size == 0:
-        h, hn = _damped_kernel(J, F, lam)
-    else:
-        # the problems that move back need no damped step (it would be thrown away)
-        h, hn = np.empty((K, n)), np.empty(K)
-        go = np.flatnonzero(kept)
-        if go.size:
-            h[go], hn[go] = _damped_kernel(J[go], F[go], lam[go])
+    if back.size:
         h[back] = -state["applied_step"][back]
         hn[back] = _row_norm(h[back])
-    g = np.einsum("kmn,km->kn", J, F)
-    singular = _no_descent(J, F, g, rcond, err) & kept
     np.copyto(base, err, where=kept)
     returning[...] = worse
     _flag_not_finite(h, hn, singular)
