@@ -364,9 +364,9 @@ def _short(hn: np.ndarray, q: np.ndarray) -> np.ndarray:
     ``hn`` below the bound for the largest |q| are looked at (usually none)."""
     n = q.shape[-1]
     top = float(np.abs(q).max()) if q.size else 0.0
-    bound = 2.0 * STALL_STEP * (1.0 + n * top)
-    if not math.isfinite(bound):
+    if not top < 1e150:                        # (‖q‖ may overflow; or NaN): the test itself
         return hn <= STALL_STEP * (1.0 + _row_norm(q))
+    bound = 2.0 * STALL_STEP * (1.0 + n * top)
     short = hn <= bound
     if np.count_nonzero(short):
         rows = np.flatnonzero(short)

@@ -406,3 +406,149 @@ def test_fused_kinematics_are_the_public_ones_bit_for_bit():
     res = solve(Offset([1.0, 1.0]), [1.0, 1.0], [0.3, 1.2])      # its residual, not PlanarArm's
     assert res.success
     np.testing.assert_allclose(PlanarArm([1.0, 1.0]).fk(res.q), [0.5, 0.5], atol=1e-12)
+
+
+def _hard_steps(rng, K, m, n):
+    """Jacobians and residuals with the cases the shortcuts must not change: exactly singular
+    and rank-deficient J, F orthogonal to the range of J (no descent), zero rows, huge and tiny
+    scales."""
+    J = rng.normal(size=(K, m, n)) * 10.0 ** rng.integers(-6, 6, size=(K, 1, 1))
+    F = rng.normal(size=(K, m)) * 10.0 ** rng.integers(-160, 3, size=(K, 1))
+    J[:K // 8] = 0.0                                        # no Jacobian at all
+    J[K // 8:K // 4, :, 0] = J[K // 8:K // 4, :, 1]         # two equal columns
+    if m <= n:
+        J[K // 4:3 * K // 8, -1] = 0.0                      # a zero row, F along it: no descent
+        F[K // 4:3 * K // 8] = 0.0
+        F[K // 4:3 * K // 8, -1] = 1.0
+    F[3 * K // 8:K // 2] = 0.0
+    return J, F
+
+
+def _plain_damped(J, F, lam):
+    """The damped step written plainly (LAPACK per problem, λ²·I added, no shortcuts)."""
+    K, m, n = J.shape
+    Jt = np.swapaxes(J, -1, -2)
+    A = (J @ Jt if m <= n else Jt @ J) + (lam ** 2)[:, None, None] * np.eye(min(m, n))
+    rhs = F[..., None] if m <= n else Jt @ F[..., None]
+    y = np.full(rhs.shape, np.nan)
+    for k in range(K):
+        try:
+            y[k] = np.linalg.solve(A[k], rhs[k])
+        except np.linalg.LinAlgError:
+            pass
+    h = (Jt @ y)[..., 0] if m <= n else y[..., 0]
+    bad = ~np.all(np.isfinite(h), axis=-1)
+    if bad.any():
+        from ikcourse.tolerances import DAMPING_FLOOR
+        floor = DAMPING_FLOOR * np.linalg.norm(J[bad], axis=(-2, -1))
+        h[bad] = _plain_damped(J[bad], F[bad], np.maximum(lam[bad], np.where(floor > 0, floor, 1.0)))
+    return h
+
+
+def _plain_no_descent(J, F, rcond):
+    g = np.einsum("kmn,km->kn", J, F)
+    fn = np.linalg.norm(F, axis=-1)
+    return (np.linalg.norm(g, axis=-1) <= rcond * np.sqrt(np.einsum("kij,kij->k", J, J)) * fn) & (fn > 0)
+
+
+def _plain_step(name, J, F, state):
+    """The step rules as first written (before the loop's kernels): the reference."""
+    K, m, n = J.shape
+    if name == "newton":
+        h, singular = np.zeros(F.shape), np.zeros(K, dtype=bool)
+        for k in range(K):
+            try:
+                h[k] = np.linalg.solve(J[k], F[k])
+            except np.linalg.LinAlgError:
+                singular[k] = True
+        size = np.linalg.norm(h, axis=-1)
+        huge = np.linalg.norm(F, axis=-1) <= 1e-13 * np.sqrt(np.einsum("kij,kij->k", J, J)) * size
+        singular |= (huge & (size > 0)) | ~np.all(np.isfinite(h), axis=-1)
+    elif name == "dls":
+        h = _plain_damped(J, F, np.full(K, 0.05))
+        singular = _plain_no_descent(J, F, 1e-13) | ~np.all(np.isfinite(h), axis=-1)
+    else:
+        err = np.linalg.norm(F, axis=-1)
+        state.setdefault("applied_step", np.zeros((K, n)))
+        lam, base, returning = state["damping"], state["base_error"], state["returning"]
+        judged = ~returning & np.isfinite(base)
+        worse = judged & (err >= base)
+        better = judged & ~worse
+        lam[worse] *= 4.0
+        lam[better] = np.maximum(lam[better] / 3.0, 1e-12)
+        h = _plain_damped(J, F, lam)
+        singular = _plain_no_descent(J, F, 1e-13) & ~worse
+        h[worse] = -state["applied_step"][worse]
+        base[~worse] = err[~worse]
+        returning[:] = worse
+        singular |= ~np.all(np.isfinite(h), axis=-1)
+    h[singular] = 0.0
+    if name == "lm":
+        state["applied_step"] = h.copy()
+    return h, singular
+
+
+@pytest.mark.parametrize("name", ["newton", "dls", "lm"])
+def test_kernels_are_the_steps_bit_for_bit(name):
+    """The loop's fast form of a rule (``Method.kernel``: ‖F‖ given, ‖h‖ returned, the
+    finiteness test from the norm, element-by-element LU for batches) gives the public step's
+    h and singular mask exactly, and both equal the rule written plainly (one LAPACK solve per
+    problem, numpy's norms): the shortcuts change no bit."""
+    from ikcourse.methods import _row_norm
+    rule = METHODS[name]
+    rng = np.random.default_rng(7)
+    for K in (1, 5, 63, 64, 400):
+        for m, n in ([(2, 2), (3, 3)] if name == "newton" else [(2, 2), (2, 3), (3, 3), (3, 2), (2, 7)]):
+            J, F = _hard_steps(rng, K, m, n)
+            state = rule.init_state(K, rule.options) if rule.init_state else {}
+            twin = {key: val.copy() for key, val in state.items()}
+            plain = {key: val.copy() for key, val in state.items()}
+            for _ in range(3):                  # LM: its state carries over between steps
+                h, singular = rule.step(J, F, state, rule.options)
+                with np.errstate(all="ignore"):
+                    hk, hn, sk = rule.kernel(J, F, _row_norm(F), twin, rule.options)
+                    hp, sp = _plain_step(name, J, F, plain)
+                assert np.array_equal(h, hk) and np.array_equal(singular, sk)
+                if _lapack_is_openblas():
+                    assert np.array_equal(h, hp) and np.array_equal(singular, sp)
+                    assert all(np.array_equal(state[key], plain[key]) for key in state)
+                assert np.array_equal(hn[~sk], _row_norm(hk)[~sk])
+                assert sorted(state) == sorted(twin)
+                assert all(np.array_equal(state[key], twin[key]) for key in state)
+                F = F * 0.5 + rng.normal(size=F.shape) * 1e-3
+
+
+def test_no_descent_shortcut_is_the_test_itself():
+    """The vanishing-gradient test is run only on problems below a cheap bound; the answer is
+    the full test's, vanishing gradients, underflowing residuals and rcond = 0 included."""
+    from ikcourse.methods import _no_descent, _no_descent_rows, _row_norm
+    rng = np.random.default_rng(8)
+    flagged = 0
+    for K in (3, 64, 500):
+        for m, n in [(2, 3), (3, 3), (2, 7)]:
+            J, F = _hard_steps(rng, K, m, n)
+            g = np.einsum("kmn,km->kn", J, F)
+            for rcond in (1e-13, 0.0, 1.0):
+                fast = _no_descent(J, F, g, rcond)
+                full = _no_descent_rows(J, g, rcond, _row_norm(F))
+                assert np.array_equal(fast, full)
+                flagged += int(full.sum())
+    assert flagged > 0
+
+
+def test_stall_shortcut_is_the_stall_test():
+    """solve's stall test ‖h‖ ≤ STALL_STEP (1 + ‖θ‖) with its cheap bound first: the same mask,
+    steps right at the threshold, q = 0 and one huge |q| included."""
+    from ikcourse.methods import _row_norm
+    from ikcourse.solvers import STALL_STEP, _short
+    rng = np.random.default_rng(9)
+    for K, n in [(1, 2), (70, 3), (500, 7)]:
+        q = rng.normal(size=(K, n)) * 10.0 ** rng.integers(-3, 4, size=(K, 1))
+        q[0] = 0.0
+        exact = STALL_STEP * (1.0 + _row_norm(q))
+        hn = exact * rng.choice([0.5, 1.0, np.nextafter(1.0, 2.0), 2.0, 1e6], size=K)
+        assert np.array_equal(_short(hn, q), hn <= exact)
+        q[-1, 0] = 1e300                      # ‖q‖ overflows: that row's bound is inf
+        with np.errstate(over="ignore"):
+            exact = STALL_STEP * (1.0 + _row_norm(q))
+            assert np.array_equal(_short(exact, q), np.ones(K, dtype=bool))
