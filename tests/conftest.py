@@ -30,17 +30,33 @@ def pytest_configure(config):
         nbonce.install(config)
 
 
-#: test files that build or read the static decks in build/slides/: one xdist worker runs them
-DECK_FILES = {"test_slides.py", "test_browser.py", "test_pdf.py"}
+#: test files whose tests of one notebook need nothing from the tests of another (no module
+#: fixture, a notebook's execution comes from tools/nbonce.py's shared store, decks and PDFs are
+#: built under tools/buildlock.py's locks): one xdist group per notebook, so both workers share them
+SPREAD_FILES = {"test_notebooks.py", "test_solutions.py", "test_pdf.py", "test_grading.py"}
+#: the longest groups start first, so that neither worker is left with one of them at the end
+#: (measured: nbgrader 20-40 s per notebook, a notebook's PDFs 10-35 s, the browser file ~3 min)
+LONG_FIRST = ("test_browser.py", "test_hub.py", "test_grading.py", "test_pdf.py", "test_repo2docker.py",
+              "test_solutions.py")
+
+
+def xdist_group(item) -> str:
+    """The group of ``item``: its file, or, in a SPREAD_FILES file, its file and its notebook."""
+    callspec = getattr(item, "callspec", None)
+    if item.path.name in SPREAD_FILES and callspec is not None and "path" in callspec.params:
+        return f"{item.path}::{callspec.params['path'].name}"
+    return str(item.path)
 
 
 @pytest.hookimpl(tryfirst=True)
 def pytest_collection_modifyitems(config, items):
     """Under ``pytest -n 2 --dist loadgroup`` (what tools/course.py test runs): every file's tests
     on one worker, in order (a notebook's cells share one kernel; module fixtures start servers
-    once), and the files that share build/slides/ on the same worker."""
+    once), except SPREAD_FILES, whose notebooks are spread over both workers; the long groups
+    are queued first."""
     if not hasattr(config, "workerinput") and config.getoption("dist", "no") == "no":
         return
     for item in items:
-        name = item.path.name
-        item.add_marker(pytest.mark.xdist_group("decks" if name in DECK_FILES else str(item.path)))
+        item.add_marker(pytest.mark.xdist_group(xdist_group(item)))
+    rank = {name: i for i, name in enumerate(LONG_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))     # stable: order within a file kept

@@ -1,7 +1,7 @@
 """PDFs (tools/pdf.py): every notebook's deck, speaker notes and handout, opened with pypdfium2.
 
-The PDFs are built once per test session (into the git-ignored build/pdf/, by Debian's
-Chromium, offline). Every PDF is checked for its page count and page size and for blank
+The PDFs are built once per test session, a notebook's three at a time (into the git-ignored
+build/pdf/, by Debian's Chromium, offline). Every PDF is checked for its page count and page size and for blank
 pages (each page rendered); every page's text for raw TeX (``$...$``, ``\\frac``: an
 equation MathJax did not typeset) and widget placeholders. The checks themselves are shown
 to fail on a blank page and on a page of untypeset TeX.
@@ -110,13 +110,20 @@ def _need_pdfium() -> None:
                     "python3 tools/course.py test installs")
 
 
-@pytest.fixture(scope="module")
-def built():
+_BUILT: dict = {}      # this process's PDFs, {notebook: {kind: path}}
+
+
+@pytest.fixture
+def built(path):
+    """The three PDFs of ``path``, printed once per run (conftest keeps a notebook's PDF tests on one
+    worker; PDFs of unchanged sources are reused across runs, and the other worker never prints the
+    same PDF at the same time: tools/buildlock.py)."""
     _need_pdfium()
-    blocked: list[str] = []
-    written = pdf.build(NOTEBOOKS, blocked=blocked, force=False)   # PDFs of unchanged sources are reused
-    assert blocked == [], f"printing asked the network for {blocked[:5]}"
-    return written
+    if path not in _BUILT:
+        blocked: list[str] = []
+        _BUILT.update(pdf.build([path], blocked=blocked, force=False))
+        assert blocked == [], f"printing asked the network for {blocked[:5]}"
+    return _BUILT
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)

@@ -201,15 +201,18 @@ def setup_tools(venv: Path, requirements: Path) -> Path:
     Made with the running Python; installed from ``requirements`` only when that file or the
     interpreter changed (a stamp holds their hash), like :func:`setup`.
     """
-    python = ensure_venv(venv, f"a tools environment for {requirements.name}")
-    digest = hashlib.sha256(requirements.read_bytes() + repr(python_version(python)).encode()).hexdigest()
-    stamp = venv / STAMP
-    if stamp.exists() and digest in stamp.read_text().split():
+    import buildlock      # the tests' two workers may both ask for it first: one makes it, the other waits
+
+    with buildlock.exclusive(venv.with_name(venv.name + ".lock")):
+        python = ensure_venv(venv, f"a tools environment for {requirements.name}")
+        digest = hashlib.sha256(requirements.read_bytes() + repr(python_version(python)).encode()).hexdigest()
+        stamp = venv / STAMP
+        if stamp.exists() and digest in stamp.read_text().split():
+            return python
+        say(f"installing {requirements.name} into {venv} (once; a minute) ...")
+        pip_install(python, ["-r", str(requirements)], requirements.name)
+        stamp.write_text(digest + "\n")
         return python
-    say(f"installing {requirements.name} into {venv} (once; a minute) ...")
-    pip_install(python, ["-r", str(requirements)], requirements.name)
-    stamp.write_text(digest + "\n")
-    return python
 
 
 # ---------------------------------------------------------------------------- helpers for tests

@@ -36,6 +36,7 @@ from pathlib import Path
 import nbformat
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+import buildlock  # noqa: E402
 import nbtools  # noqa: E402
 import slides  # noqa: E402
 
@@ -254,16 +255,20 @@ def build(notebooks: list[Path] | None = None, out: Path = DEFAULT_OUT, kinds: t
                 written[nb] = {}
                 for kind in (k for k in KINDS if k in kinds):
                     stamp, want = stamps / paths[kind].name, _stamp(nb, kind)
-                    if not force and paths[kind].exists() and stamp.exists() and stamp.read_text() == want:
-                        written[nb][kind] = paths[kind]
-                        continue
-                    stamp.unlink(missing_ok=True)
-                    if kind == "handout":
-                        exporter = exporter or handout_exporter()
-                        print_handout(context, write_handout_html(nb, html_dir, exporter), paths[kind])
-                    else:
-                        print_deck(context, decks[nb], paths[kind], notes=kind == "notes")
-                    stamp.write_text(want)
+                    # another process (the tests' other worker) may be printing the same PDF: it waits
+                    with buildlock.exclusive(stamps / f"{paths[kind].name}.lock"):
+                        if not force and paths[kind].exists() and stamp.exists() and stamp.read_text() == want:
+                            written[nb][kind] = paths[kind]
+                            continue
+                        stamp.unlink(missing_ok=True)
+                        tmp = buildlock.temporary_beside(paths[kind])
+                        if kind == "handout":
+                            exporter = exporter or handout_exporter()
+                            print_handout(context, write_handout_html(nb, html_dir, exporter), tmp)
+                        else:
+                            print_deck(context, decks[nb], tmp, notes=kind == "notes")
+                        buildlock.replace_with(paths[kind], tmp)
+                        stamp.write_text(want)
                     written[nb][kind] = paths[kind]
             context.close()
         finally:

@@ -29,6 +29,9 @@ import sys
 import tarfile
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import buildlock  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOK_GLOB = "notebooks/*.ipynb"
 #: the second-Python pass of ``tools/course.py test`` runs at the same time as the main pass:
@@ -93,23 +96,28 @@ def fetch_assets(cache: Path = NPM_CACHE, timeout: int = 300) -> dict[str, Path]
 def unpack_assets(out: Path, cache: Path = NPM_CACHE) -> Path:
     """Unpack the cached tarballs into ``out/vendor`` (once) and put jupyter-matplotlib beside the decks."""
     vendor = out / "vendor"
-    for pkg, tgz in fetch_assets(cache).items():
-        version, folder = ASSETS[pkg]
-        dest = vendor / folder
-        stamp = dest / ".ikcourse-version"
-        if stamp.exists() and stamp.read_text() == version:
-            continue
-        shutil.rmtree(dest, ignore_errors=True)
-        dest.mkdir(parents=True)
-        with tarfile.open(tgz) as tar:
-            members = [m for m in tar.getmembers() if m.name.startswith("package/") and (m.isfile() or m.isdir())
-                       and not (pkg == "mathjax" and _MATHJAX_SKIP.match(m.name))]
-            for m in members:
-                m.name = m.name[len("package/"):]
-            tar.extractall(dest, members=[m for m in members if m.name], filter="data")
-        stamp.write_text(version)
-    # The widget renderer asks require.js for "jupyter-matplotlib", which resolves next to the deck.
-    shutil.copyfile(vendor / "jupyter-matplotlib" / "dist" / "index.js", out / "jupyter-matplotlib.js")
+    tarballs = fetch_assets(cache)
+    with buildlock.exclusive(out / ".assets.lock"):          # another process may be unpacking too
+        for pkg, tgz in tarballs.items():
+            version, folder = ASSETS[pkg]
+            dest = vendor / folder
+            stamp = dest / ".ikcourse-version"
+            if stamp.exists() and stamp.read_text() == version:
+                continue
+            shutil.rmtree(dest, ignore_errors=True)
+            dest.mkdir(parents=True)
+            with tarfile.open(tgz) as tar:
+                members = [m for m in tar.getmembers() if m.name.startswith("package/") and (m.isfile() or m.isdir())
+                           and not (pkg == "mathjax" and _MATHJAX_SKIP.match(m.name))]
+                for m in members:
+                    m.name = m.name[len("package/"):]
+                tar.extractall(dest, members=[m for m in members if m.name], filter="data")
+            stamp.write_text(version)
+        # The widget renderer asks require.js for "jupyter-matplotlib", which resolves next to the deck;
+        # rewritten only when it differs (a deck open in another process may be reading it)
+        renderer, beside = (vendor / "jupyter-matplotlib" / "dist" / "index.js").read_bytes(), out / "jupyter-matplotlib.js"
+        if not beside.exists() or beside.read_bytes() != renderer:
+            buildlock.write_atomic(beside, renderer)
     return vendor
 
 
@@ -160,14 +168,15 @@ def build(notebooks: list[Path] | None = None, out: Path = DEFAULT_OUT, force: b
     decks = []
     for nb in notebooks:
         deck, stamp = deck_path(nb, out), f"<!-- ikcourse deck of {nb.name}: {_source_hash(nb)} -->\n"
-        if not force and deck.exists() and deck.read_text(encoding="utf-8").endswith(stamp):
-            decks.append(deck)
-            continue
-        exp = exp or exporter()
-        body, _ = exp.from_filename(str(nb))
-        # a link to another notebook ("## Next", the navigation) points at that notebook's deck
-        body = NOTEBOOK_LINK.sub(lambda m: 'href="' + m.group(1) + ".slides.html" + (m.group(2) or "") + '"', body)
-        deck.write_text(body.rstrip("\n") + "\n" + stamp, encoding="utf-8")
+        with buildlock.exclusive(out / f".{deck.name}.lock"):   # one process builds it, the other reuses it
+            if not force and deck.exists() and deck.read_text(encoding="utf-8").endswith(stamp):
+                decks.append(deck)
+                continue
+            exp = exp or exporter()
+            body, _ = exp.from_filename(str(nb))
+            # a link to another notebook ("## Next", the navigation) points at that notebook's deck
+            body = NOTEBOOK_LINK.sub(lambda m: 'href="' + m.group(1) + ".slides.html" + (m.group(2) or "") + '"', body)
+            buildlock.write_atomic(deck, body.rstrip("\n") + "\n" + stamp)
         decks.append(deck)
     return decks
 
