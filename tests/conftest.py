@@ -32,19 +32,21 @@ def pytest_configure(config):
 
 #: test files whose tests of one notebook need nothing from the tests of another (no module
 #: fixture, a notebook's execution comes from tools/nbonce.py's shared store, decks and PDFs are
-#: built under tools/buildlock.py's locks): one xdist group per notebook, so both workers share them
+#: built under tools/buildlock.py's locks): one xdist group per parameter (a notebook; nbgrader's
+#: half of the course), so both workers share them
 SPREAD_FILES = {"test_notebooks.py", "test_solutions.py", "test_pdf.py", "test_grading.py"}
 #: the longest groups start first, so that neither worker is left with one of them at the end
-#: (measured: nbgrader 20-40 s per notebook, a notebook's PDFs 10-35 s, the browser file ~3 min)
+#: (measured: nbgrader ~3 min per half of the course, a notebook's PDFs 10-35 s, the browser file ~3 min)
 LONG_FIRST = ("test_browser.py", "test_hub.py", "test_grading.py", "test_pdf.py", "test_repo2docker.py",
               "test_solutions.py")
 
 
 def xdist_group(item) -> str:
-    """The group of ``item``: its file, or, in a SPREAD_FILES file, its file and its notebook."""
+    """The group of ``item``: its file, or, for a parametrized test in a SPREAD_FILES file, its file
+    and its parameters (a notebook: that notebook's tests in the file stay together)."""
     callspec = getattr(item, "callspec", None)
-    if item.path.name in SPREAD_FILES and callspec is not None and "path" in callspec.params:
-        return f"{item.path}::{callspec.params['path'].name}"
+    if item.path.name in SPREAD_FILES and callspec is not None:
+        return f"{item.path}::{callspec.id}"
     return str(item.path)
 
 

@@ -72,9 +72,8 @@ def test_spread_files_group_by_notebook_and_other_files_by_file():
     import conftest
 
     def item(file, path=None):
-        params = {} if path is None else {"path": buildlock.Path(path)}
-        return SimpleNamespace(path=buildlock.Path("/r/tests") / file,
-                               callspec=SimpleNamespace(params=params) if params else None)
+        spec = None if path is None else SimpleNamespace(id=buildlock.Path(path).name)
+        return SimpleNamespace(path=buildlock.Path("/r/tests") / file, callspec=spec)
 
     pdf_a = {conftest.xdist_group(item("test_pdf.py", "/r/notebooks/01_a.ipynb")) for _ in range(3)}
     pdf_b = conftest.xdist_group(item("test_pdf.py", "/r/notebooks/02_b.ipynb"))

@@ -2,11 +2,11 @@
 
 The conversion is checked without nbgrader (every notebook: solution regions, test cells with
 points, locked cells, points in the metadata, bad input). The ``once`` tests run nbgrader
-0.9.6 from its own venv (``.venv-nbgrader/``, made on first use), one course folder per
-notebook (so the two test workers share them): ``generate_assignment``, then ``autograde`` of
-two fake submissions: the source notebook with the reference solutions (full marks) and the
-untouched student copy from ``release/`` (zero, and no crash), and reads the scores from
-nbgrader's gradebook.
+0.9.6 from its own venv (``.venv-nbgrader/``, made on first use), in two course folders of
+half the notebooks each (so the two test workers share them): ``generate_assignment`` on
+every notebook, then ``autograde`` of two fake submissions of each: the source notebooks with
+the reference solutions (full marks) and the untouched student copies from ``release/``
+(zero, and no crash), and reads the scores from nbgrader's gradebook.
 """
 
 from __future__ import annotations
@@ -83,35 +83,48 @@ def test_points_come_from_the_exercise_metadata_and_bad_input_is_named():
         grading.source_notebook(nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell("# t")]), "y.ipynb")
 
 
+#: two course folders, so that the two test workers share nbgrader's work (each nbgrader command
+#: costs ~3.5 s of start-up: one folder per notebook would add a minute and a half)
+HALVES = {"odd": NOTEBOOKS[0::2], "even": NOTEBOOKS[1::2]}
+
+
 @pytest.mark.once
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
-def test_nbgrader_generates_the_assignment_and_autogrades_both_submissions(path, tmp_path):
-    """One notebook per test (a course folder of its own), so that the two workers share them."""
+@pytest.mark.parametrize("half", sorted(HALVES))
+def test_nbgrader_generates_every_assignment_and_autogrades_both_submissions(half, tmp_path):
+    notebooks = HALVES[half]
     course = tmp_path / "course"
-    (src,) = grading.write_course([path], course)
-    name = src.parent.name
+    sources = grading.write_course(notebooks, course)
     python = grading.nbgrader_python()
-    grading.run_nbgrader(["generate_assignment", name, "--force"], course, python)
-    release = course / "release" / name / src.name
-    assert release.exists(), f"generate_assignment wrote no student copy of {name}"
-    student = nbformat.read(release, as_version=4)
-    text = "\n".join(c.source for c in student.cells)
-    assert grading.BEGIN not in text and grading.CODE_STUB in text
-    exercises = _exercises(nbformat.read(path, as_version=4))
-    for c in exercises:
-        _, _, answer, _ = grading.split_exercise(c.source, c.metadata["ikcourse"]["solution"])
-        assert not any(line in text for line in answer if line.strip()), (name, answer)   # solutions gone
-    for student_id, notebook in (("reference", src), ("blank", release)):
-        folder = course / "submitted" / student_id / name
-        folder.mkdir(parents=True)
-        shutil.copyfile(notebook, folder / src.name)
-    total = nbformat.read(src, as_version=4).metadata["ikcourse"]["nbgrader"]["total_points"]
-    proc = grading.run_nbgrader(["autograde", name], course, python)
+    grading.run_nbgrader(["generate_assignment", "*", "--force"], course, python)
+    expected = {}
+    for path, src in zip(notebooks, sources):
+        name = src.parent.name
+        release = course / "release" / name / src.name
+        assert release.exists(), f"generate_assignment wrote no student copy of {name}"
+        student = nbformat.read(release, as_version=4)
+        text = "\n".join(c.source for c in student.cells)
+        assert grading.BEGIN not in text and grading.CODE_STUB in text
+        exercises = _exercises(nbformat.read(path, as_version=4))
+        for c in exercises:
+            _, _, answer, _ = grading.split_exercise(c.source, c.metadata["ikcourse"]["solution"])
+            assert not any(line in text for line in answer if line.strip()), (name, answer)   # solutions gone
+        for student_id, notebook in (("reference", src), ("blank", release)):
+            folder = course / "submitted" / student_id / name
+            folder.mkdir(parents=True)
+            shutil.copyfile(notebook, folder / src.name)
+        expected[name] = (nbformat.read(src, as_version=4).metadata["ikcourse"]["nbgrader"]["total_points"],
+                          len(exercises))
+    proc = grading.run_nbgrader(["autograde", "*"], course, python)
     assert "Traceback" not in proc.stdout + proc.stderr, (proc.stdout + proc.stderr)[-3000:]
     rows = {(r["assignment"], r["student"]): r for r in grading.gradebook_scores(course, python)}
-    assert sorted(rows) == [(name, "blank"), (name, "reference")]
-    ref, blank = rows[(name, "reference")], rows[(name, "blank")]
-    assert ref["max_score"] == blank["max_score"] == total
-    assert ref["score"] == total and ref["failed_tests"] == [], ref
-    assert blank["score"] == 0 and len(blank["failed_tests"]) == len(exercises), blank
-    assert (course / "autograded" / "blank" / name / f"{name}.ipynb").exists()
+    assert sorted(rows) == sorted((name, who) for name in expected for who in ("blank", "reference"))
+    for name, (total, n_exercises) in expected.items():
+        ref, blank = rows[(name, "reference")], rows[(name, "blank")]
+        assert ref["max_score"] == blank["max_score"] == total
+        assert ref["score"] == total and ref["failed_tests"] == [], ref
+        assert blank["score"] == 0 and len(blank["failed_tests"]) == n_exercises, blank
+        assert (course / "autograded" / "blank" / name / f"{name}.ipynb").exists()
+
+
+def test_the_halves_grade_every_notebook_once():
+    assert sorted(p for half in HALVES.values() for p in half) == sorted(NOTEBOOKS)

@@ -38,9 +38,10 @@ STAMP = ".ikcourse-installed"
 #: solutions copies); the second-Python pass runs everything else.
 MAIN_PASS_ONLY = "once"
 IS_WINDOWS = os.name == "nt"
-#: the main pass of a full ``test``: both cores (each test file stays on one worker: tests/conftest.py),
-#: and the slowest tests listed at the end
-MAIN_PASS_ARGS = ["-n", "2", "--dist", "loadgroup", "--durations=25"]
+#: the main pass of a full ``test``: both cores (tests/conftest.py says which tests stay together on
+#: one worker and queues the longest first; --no-loadscope-reorder keeps that queue, instead of
+#: pytest-xdist's largest-group-first), and the slowest tests listed at the end
+MAIN_PASS_ARGS = ["-n", "2", "--dist", "loadgroup", "--no-loadscope-reorder", "--durations=25"]
 #: set in the environment of the second-Python pass (which is ``course.py test`` again)
 SECOND_PASS_ENV = "IKCOURSE_SECOND_PASS"
 
