@@ -38,9 +38,10 @@ STAMP = ".ikcourse-installed"
 #: solutions copies); the second-Python pass runs everything else.
 MAIN_PASS_ONLY = "once"
 IS_WINDOWS = os.name == "nt"
-#: the main pass of a full ``test``: both cores (each test file stays on one worker: tests/conftest.py),
-#: and the slowest tests listed at the end
-MAIN_PASS_ARGS = ["-n", "2", "--dist", "loadgroup", "--durations=25"]
+#: the main pass of a full ``test``: both cores (tests/conftest.py says which tests stay together on
+#: one worker and queues the longest first; --no-loadscope-reorder keeps that queue, instead of
+#: pytest-xdist's largest-group-first), and the slowest tests listed at the end
+MAIN_PASS_ARGS = ["-n", "2", "--dist", "loadgroup", "--no-loadscope-reorder", "--durations=25"]
 #: set in the environment of the second-Python pass (which is ``course.py test`` again)
 SECOND_PASS_ENV = "IKCOURSE_SECOND_PASS"
 
@@ -201,15 +202,18 @@ def setup_tools(venv: Path, requirements: Path) -> Path:
     Made with the running Python; installed from ``requirements`` only when that file or the
     interpreter changed (a stamp holds their hash), like :func:`setup`.
     """
-    python = ensure_venv(venv, f"a tools environment for {requirements.name}")
-    digest = hashlib.sha256(requirements.read_bytes() + repr(python_version(python)).encode()).hexdigest()
-    stamp = venv / STAMP
-    if stamp.exists() and digest in stamp.read_text().split():
+    import buildlock      # the tests' two workers may both ask for it first: one makes it, the other waits
+
+    with buildlock.exclusive(venv.with_name(venv.name + ".lock")):
+        python = ensure_venv(venv, f"a tools environment for {requirements.name}")
+        digest = hashlib.sha256(requirements.read_bytes() + repr(python_version(python)).encode()).hexdigest()
+        stamp = venv / STAMP
+        if stamp.exists() and digest in stamp.read_text().split():
+            return python
+        say(f"installing {requirements.name} into {venv} (once; a minute) ...")
+        pip_install(python, ["-r", str(requirements)], requirements.name)
+        stamp.write_text(digest + "\n")
         return python
-    say(f"installing {requirements.name} into {venv} (once; a minute) ...")
-    pip_install(python, ["-r", str(requirements)], requirements.name)
-    stamp.write_text(digest + "\n")
-    return python
 
 
 # ---------------------------------------------------------------------------- helpers for tests
