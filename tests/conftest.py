@@ -33,10 +33,10 @@ def pytest_configure(config):
 #: test files whose tests of one notebook need nothing from the tests of another (no module
 #: fixture, a notebook's execution comes from tools/nbonce.py's shared store, decks and PDFs are
 #: built under tools/buildlock.py's locks): one xdist group per parameter (a notebook; nbgrader's
-#: half of the course), so both workers share them
+#: third of the course), so both workers share them
 SPREAD_FILES = {"test_notebooks.py", "test_solutions.py", "test_pdf.py", "test_grading.py"}
 #: the longest groups start first, so that neither worker is left with one of them at the end
-#: (measured: nbgrader ~3 min per half of the course, a notebook's PDFs 10-35 s, the browser file ~3 min)
+#: (measured: nbgrader 2-4 min per third of the course, a notebook's PDFs 10-35 s, the browser file ~3 min)
 LONG_FIRST = ("test_browser.py", "test_hub.py", "test_grading.py", "test_pdf.py", "test_repo2docker.py",
               "test_solutions.py")
 

@@ -2,8 +2,8 @@
 
 The conversion is checked without nbgrader (every notebook: solution regions, test cells with
 points, locked cells, points in the metadata, bad input). The ``once`` tests run nbgrader
-0.9.6 from its own venv (``.venv-nbgrader/``, made on first use), in two course folders of
-half the notebooks each (so the two test workers share them): ``generate_assignment`` on
+0.9.6 from its own venv (``.venv-nbgrader/``, made on first use), in three course folders of
+a third of the notebooks each (so the two test workers share them): ``generate_assignment`` on
 every notebook, then ``autograde`` of two fake submissions of each: the source notebooks with
 the reference solutions (full marks) and the untouched student copies from ``release/``
 (zero, and no crash), and reads the scores from nbgrader's gradebook.
@@ -83,15 +83,16 @@ def test_points_come_from_the_exercise_metadata_and_bad_input_is_named():
         grading.source_notebook(nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell("# t")]), "y.ipynb")
 
 
-#: two course folders, so that the two test workers share nbgrader's work (each nbgrader command
-#: costs ~3.5 s of start-up: one folder per notebook would add a minute and a half)
-HALVES = {"odd": NOTEBOOKS[0::2], "even": NOTEBOOKS[1::2]}
+#: three course folders (notebooks 1, 4, 7, 10 / 2, 5, 8 / 3, 6, 9), so that the two test workers
+#: share nbgrader's work: halves took 3 and 6 minutes, and each nbgrader command costs ~3.5 s of
+#: start-up, so one folder per notebook would add a minute and a half
+THIRDS = {f"{i + 1}of3": NOTEBOOKS[i::3] for i in range(3)}
 
 
 @pytest.mark.once
-@pytest.mark.parametrize("half", sorted(HALVES))
-def test_nbgrader_generates_every_assignment_and_autogrades_both_submissions(half, tmp_path):
-    notebooks = HALVES[half]
+@pytest.mark.parametrize("third", sorted(THIRDS))
+def test_nbgrader_generates_every_assignment_and_autogrades_both_submissions(third, tmp_path):
+    notebooks = THIRDS[third]
     course = tmp_path / "course"
     sources = grading.write_course(notebooks, course)
     python = grading.nbgrader_python()
@@ -126,5 +127,5 @@ def test_nbgrader_generates_every_assignment_and_autogrades_both_submissions(hal
         assert (course / "autograded" / "blank" / name / f"{name}.ipynb").exists()
 
 
-def test_the_halves_grade_every_notebook_once():
-    assert sorted(p for half in HALVES.values() for p in half) == sorted(NOTEBOOKS)
+def test_the_thirds_grade_every_notebook_once():
+    assert sorted(p for third in THIRDS.values() for p in third) == sorted(NOTEBOOKS)
