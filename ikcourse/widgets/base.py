@@ -5,8 +5,11 @@ The design rules every explorer follows are in the docstring of :mod:`ikcourse.w
 
 from __future__ import annotations
 
+import functools
+import struct
 import sys
 import warnings
+import zlib
 
 import ipywidgets as widgets
 import numpy as np
@@ -38,6 +41,73 @@ def _ipympl_classes():
     return Canvas, FigureManager
 
 
+def frame_png(rgba: np.ndarray, level: int = 1) -> bytes:
+    """An RGBA picture (h, w, 4) of uint8 as PNG bytes, quickly: rows unfiltered, zlib ``level``.
+
+    What the course's canvas sends the browser for every frame. Pillow's PNG writer (which
+    matplotlib's web canvas uses) tries every row filter and compresses at level 6: about
+    8 ms for a 720 x 310 frame here, most of a blitted move's budget. A frame is mostly
+    unchanged pixels, sent as zeros, so unfiltered rows at level 1 compress almost as well
+    (12.6 kB instead of 11.0 kB measured on the damping explorer) in about a quarter of the
+    time. Any PNG reader decodes it to the same pixels.
+
+    Examples
+    --------
+    >>> import io
+    >>> from PIL import Image
+    >>> rgba = np.random.default_rng(0).integers(0, 256, (3, 5, 4), dtype=np.uint8)
+    >>> np.array_equal(np.asarray(Image.open(io.BytesIO(frame_png(rgba)))), rgba)
+    True
+    """
+    rgba = np.ascontiguousarray(rgba, dtype=np.uint8)
+    if rgba.ndim != 3 or rgba.shape[-1] != 4:
+        raise ValueError(f"rgba must have shape (h, w, 4), got {rgba.shape}")
+    h, w = rgba.shape[:2]
+    rows = np.zeros((h, 4 * w + 1), dtype=np.uint8)       # a leading 0 per row: filter "None"
+    rows[:, 1:] = rgba.reshape(h, 4 * w)
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+    header = struct.pack(">IIBBBBB", w, h, 8, 6, 0, 0, 0)  # 8 bits per channel, RGBA
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header)
+            + chunk(b"IDAT", zlib.compress(rows.data, level)) + chunk(b"IEND", b""))
+
+
+@functools.cache
+def _canvas_classes():
+    """The course's canvas class (ipympl's, with :func:`frame_png` for its frames) and
+    ipympl's figure manager; made on first use, so importing this module imports no ipympl."""
+    IpymplCanvas, FigureManager = _ipympl_classes()
+
+    class Canvas(IpymplCanvas):
+        """ipympl's canvas; the frames it sends are encoded by :func:`frame_png`.
+
+        ``get_diff_image`` is matplotlib's (``backend_webagg_core``), step for step: a full
+        frame when forced, resized or not opaque, else only the changed pixels (the rest 0);
+        only the PNG writer differs. The picture kept in the widget state for static exports
+        (``_data_url``) is still ipympl's own.
+        """
+
+        def get_diff_image(self):
+            if not self._png_is_old:
+                return None
+            buff = np.asarray(self.get_renderer().buffer_rgba()).view(np.uint32).squeeze(2)
+            pixels = buff.view(np.uint8).reshape((*buff.shape, 4))
+            if (self._force_full or buff.shape != self._last_buff.shape
+                    or (pixels[:, :, 3] != 255).any()):
+                self.set_image_mode("full")
+                output = buff
+            else:
+                self.set_image_mode("diff")
+                output = np.where(buff != self._last_buff, buff, 0)
+            self._last_buff = buff.copy()
+            self._force_full = False
+            self._png_is_old = False
+            return frame_png(output.view(np.uint8).reshape((*output.shape, 4)))
+
+    return Canvas, FigureManager
+
+
 def make_figure(figsize: tuple[float, float] = (5.0, 5.0), *, dpi: int = 80,
                 toolbar: bool = False) -> Figure:
     """A matplotlib ``Figure`` on its own ipympl canvas (a widget), outside pyplot.
@@ -61,9 +131,14 @@ def make_figure(figsize: tuple[float, float] = (5.0, 5.0), *, dpi: int = 80,
     >>> type(fig.canvas).__name__
     'Canvas'
     """
-    Canvas, FigureManager = _ipympl_classes()
+    Canvas, FigureManager = _canvas_classes()
     fig = Figure(figsize=figsize, dpi=dpi, layout="constrained")
     canvas = Canvas(fig)
+    # No explorer has a pickable artist: matplotlib's pick on every click (a walk over
+    # every artist of the figure, about 2 ms) is switched off.
+    pick = getattr(fig, "_button_pick_id", None)
+    if pick is not None:
+        canvas.mpl_disconnect(pick)
     with warnings.catch_warnings():  # ipympl's Toolbar trips a traitlets deprecation notice
         warnings.simplefilter("ignore", DeprecationWarning)
         FigureManager(canvas, id(fig))  # gives the canvas its toolbar widget

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import ipywidgets as widgets
 import numpy as np
 from numpy.typing import ArrayLike
@@ -9,7 +11,8 @@ from numpy.typing import ArrayLike
 from ikcourse._validate import as_float_array, positive_float, positive_int
 from ikcourse.arm import PlanarArm
 from ikcourse.plotting import COLORS, ArmArtist, draw_workspace, setup_workspace_axes
-from ikcourse.solvers import solve
+from ikcourse.solvers import METHODS, IKResult, solve
+from ikcourse.tolerances import GRADIENT_RCOND, ROUNDING, STALL_STEP
 from ikcourse.widgets.base import Explorer, make_figure
 from ikcourse.widgets.timing import timing_panel
 
@@ -18,8 +21,8 @@ class DampingExplorer(Explorer):
     """Damped least squares with λ on a slider: tip path, final arm and ‖F‖ per iteration.
 
     The pseudoinverse path (λ = 0) from the same start is drawn once, faint, for comparison;
-    moving the slider re-solves with ``solve(..., method="dls", damping=λ)`` and updates the
-    DLS artists in place. A click in the workspace moves the target (its tool angle is kept
+    moving the slider re-solves with ``solve(..., method="dls", damping=λ)`` (the same numbers,
+    computed by :func:`solve_one`) and updates the DLS artists in place. A click in the workspace moves the target (its tool angle is kept
     for a pose target).
 
     Parameters
@@ -147,8 +150,8 @@ class DampingExplorer(Explorer):
 
     # ------------------------------------------------------------------ solving and drawing
     def _solve_reference(self) -> None:
-        self.pinv = solve(self.arm, self._target, self.q0, method="pinv", tol=self.tol,
-                          max_iter=self.max_iter)
+        self.pinv = solve_one(self.arm, self._target, self.q0, "pinv", tol=self.tol,
+                              max_iter=self.max_iter)
         tips = self.arm.fk(self.pinv.history)
         self.pinv_path.set_data(tips[:, 0], tips[:, 1])
         k = np.arange(self.pinv.errors.size)
@@ -157,8 +160,8 @@ class DampingExplorer(Explorer):
 
     def _update(self) -> None:
         lam = self.damping
-        res = self.result = solve(self.arm, self._target, self.q0, method="dls", damping=lam,
-                                  tol=self.tol, max_iter=self.max_iter)
+        res = self.result = solve_one(self.arm, self._target, self.q0, "dls", damping=lam,
+                                      tol=self.tol, max_iter=self.max_iter)
         tips = self.arm.fk(res.history)
         self.path.set_data(tips[:, 0], tips[:, 1])
         self.final_arm.update(res.q)
@@ -181,6 +184,133 @@ class DampingExplorer(Explorer):
             f"pinv: {self.pinv.reason} after {self.pinv.iterations}, largest step {pinv_max:.3g} rad"
             "</div>")
         self.redraw()
+
+
+def solve_one(arm: PlanarArm, target: np.ndarray, q0: np.ndarray, method: str, *,
+              tol: float, max_iter: int, damping: float | None = None) -> IKResult:
+    """``solve(arm, target, q0, method=method, tol=tol, max_iter=max_iter[, damping=damping])``
+    for one target with ``method`` "dls" or "pinv": the same result, bit for bit, in a fraction
+    of the time.
+
+    The explorer re-solves on every slider move, and for one problem most of ``solve``'s time
+    (about 0.35 ms an iteration, 55 iterations for the lecture's target) goes to the
+    bookkeeping of a batch. Here the common case runs as a plain loop: a target the reach
+    screen passes (gap ≤ tol), iterated until it converges or reaches ``max_iter``, with
+    every operation of ``solve``'s on the same numbers in the same order (elementwise ones
+    on Python floats, which round alike; cos/sin, the matrix products, the linear solve,
+    the pseudoinverse and the sums of products by the numpy calls ``solve`` makes, on arrays
+    of the same shape). Anything else — a target outside or on the edge of the workspace, a
+    singular or stalled step, a step that is not finite, an arm of 8 or more joints or one
+    with its own kinematics — is handed to :func:`ikcourse.solvers.solve` itself.
+    ``tests/test_widgets_damping.py`` checks the two agree exactly on many targets.
+
+    Examples
+    --------
+    >>> arm = PlanarArm([2.0, 1.0, 1.0])
+    >>> t, q0 = np.array([3.9, 0.4, 0.1]), np.zeros(3)
+    >>> fast = solve_one(arm, t, q0, "dls", tol=1e-10, max_iter=60, damping=0.3)
+    >>> ref = solve(arm, t, q0, method="dls", tol=1e-10, max_iter=60, damping=0.3)
+    >>> fast.iterations, bool(np.array_equal(fast.errors, ref.errors))
+    (49, True)
+    """
+    options = {} if damping is None else {"damping": damping}
+    run = _plain_run(arm, target, q0, method, tol, max_iter, damping)
+    if run is None:
+        return solve(arm, target, q0, method=method, tol=tol, max_iter=max_iter, **options)
+    return run
+
+
+def _plain_run(arm, target, q0, method, tol, max_iter, damping) -> IKResult | None:
+    """The loop of :func:`solve_one`; None where it leaves the common case."""
+    target = np.asarray(target, dtype=float)
+    n, m = arm.n, target.size
+    if (type(arm) is not PlanarArm or m not in (2, 3) or target.shape != (m,) or n >= 8
+            or method not in ("dls", "pinv")):
+        return None
+    task = arm.resolve_task(target)
+    tgt = target[None]
+    reach = arm.reachability(tgt, task, tol + ROUNDING * n * float(arm.scale))
+    if not float(reach.gap[0]) <= tol:                       # border or unreachable: solve's care
+        return None
+    opts = {**METHODS[method].options} | ({} if damping is None else {"damping": float(damping)})
+    rcond = float(opts["rcond"])
+    lam = float(opts["damping"]) if method == "dls" else 0.0
+    lam2 = lam * lam                                         # numpy's lam ** 2: one product
+    L = arm.lengths.tolist()
+    t = target.tolist()
+    q = np.asarray(q0, dtype=float).reshape(n).tolist()
+
+    def fused(q):
+        """arm._fused for one configuration: F (1, m) and J (1, m, n), the same bits."""
+        phi = [q[0]]
+        for i in range(1, n):
+            phi.append(phi[-1] + q[i])
+        phi_a = np.array(phi)
+        c, s = np.cos(phi_a).tolist(), np.sin(phi_a).tolist()
+        lx, ly = [L[i] * c[i] for i in range(n)], [L[i] * s[i] for i in range(n)]
+        x, y = lx[0], ly[0]
+        for i in range(1, n):
+            x, y = x + lx[i], y + ly[i]
+        F = [x - t[0], y - t[1]]
+        if m == 3:
+            w = ((phi[-1] - t[2]) + math.pi) % (2 * math.pi) - math.pi
+            F.append(math.pi if w == -math.pi else w)
+        bx, by = [0.0] * n, [0.0] * n
+        bx[n - 1], by[n - 1] = lx[n - 1], ly[n - 1]
+        for i in range(n - 2, -1, -1):
+            bx[i], by[i] = bx[i + 1] + lx[i], by[i + 1] + ly[i]
+        rows = [[0.0 - v for v in by], bx] + ([[1.0] * n] if m == 3 else [])
+        return F, np.array([F]), np.array([rows])
+
+    def norm(v):                        # _row_norm of one row: squares summed from the first
+        acc = v[0] * v[0]
+        for x in v[1:]:
+            acc = acc + x * x
+        return math.sqrt(acc)
+
+    F, Fa, J = fused(q)
+    err = norm(F)
+    history, errors = [q], [err]
+    reason, k = "max_iter", 0
+    with np.errstate(all="ignore"):
+        for k in range(max_iter + 1):
+            if err <= tol:
+                reason = "converged"
+                break
+            if k == max_iter:
+                break
+            if method == "dls":                             # methods.damped_step, K = 1
+                Jt = np.swapaxes(J, -1, -2)
+                A = J @ Jt if m <= n else Jt @ J
+                A += 0.0
+                for i in range(min(m, n)):
+                    A[0, i, i] += lam2
+                rhs = Fa[..., None] if m <= n else Jt @ Fa[..., None]
+                try:
+                    y = np.linalg.solve(A, rhs)
+                except np.linalg.LinAlgError:
+                    return None
+                h = ((Jt @ y)[..., 0] if m <= n else y[..., 0])[0].tolist()
+            else:                                           # methods.pinv_step, K = 1
+                P = np.linalg.pinv(J, rcond=rcond)
+                h = np.einsum("knm,km->kn", P, Fa)[0].tolist()
+            g = np.einsum("kmn,km->kn", J, Fa)[0].tolist()
+            frob = math.sqrt(float(np.einsum("kij,kij->k", J, J)[0]))
+            r = rcond if method == "dls" else GRADIENT_RCOND    # pinv tests descent at this one
+            no_descent = norm(g) <= r * frob * err and err > 0
+            if no_descent or not all(map(math.isfinite, h)):
+                return None                                 # singular: solve's care
+            if norm(h) <= STALL_STEP * (1.0 + norm(q)):
+                return None                                 # stalled: solve's care
+            q = [q[i] - h[i] for i in range(n)]
+            F, Fa, J = fused(q)
+            err = norm(F)
+            history.append(q)
+            errors.append(err)
+    return IKResult(q=np.array(q), success=reason == "converged", iterations=k, residual=err,
+                    reason=reason, history=np.array(history), errors=np.array(errors),
+                    reached=np.array([t[i] + F[i] for i in range(m)]), attempts=1,
+                    method=method, tol=tol, total_iterations=k)
 
 
 def solve_timing_panel(arm, targets: ArrayLike, q0: ArrayLike, methods, **solve_kwargs
