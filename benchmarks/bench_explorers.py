@@ -35,13 +35,14 @@ import numpy as np  # noqa: E402
 from matplotlib.backend_bases import MouseButton, MouseEvent  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from ikcourse import PlanarArm  # noqa: E402
+from ikcourse import PlanarArm, solve  # noqa: E402
 from ikcourse.spatial import puma560  # noqa: E402
 from ikcourse.trajectory import circle_path, follow, sample_times, time_scaling  # noqa: E402
 from timing import median_ms  # noqa: E402  (benchmarks/timing.py)
 
 GOAL_MS, GOAL_RATIO = 15.0, 0.25
 ARM2, ARM3 = PlanarArm([2.0, 1.0]), PlanarArm([2.0, 1.0, 1.0])
+ARM7 = PlanarArm([1.0, 0.9, 0.8, 0.7, 0.6, 0.5, 0.4])      # notebook 10's redundant chain
 
 
 def slider_move(control, a: float, b: float):
@@ -67,7 +68,9 @@ def click_move(ex, ax, a, b):
 
 
 def cases():
-    """(name, notebook, what is moved, make explorer, make the move) for the ten explorers."""
+    """(name, notebook, what is moved, make explorer, make the move) for the explorers of all ten
+    notebooks (notebook 10's two as it builds them: ``SolverGallery`` with LM, CCD, FABRIK and the
+    QP in limits; ``SecondaryGainExplorer`` on the 7-link arm's circle)."""
     from ikcourse.widgets.damping import DampingExplorer
     from ikcourse.widgets.ellipse import EllipseExplorer
     from ikcourse.widgets.error_ellipse import ErrorEllipseExplorer
@@ -78,6 +81,7 @@ def cases():
     from ikcourse.widgets.spatial import SpatialExplorer
     from ikcourse.widgets.trajectory import TrajectoryScrubber
     from ikcourse.widgets.velocity import VelocityExplorer
+    from ikcourse.widgets.practice import SecondaryGainExplorer, SecondaryRun, SolverGallery, qp_solver
 
     def trajectory():
         q_home, t = np.array([0.3, 1.2, 0.8]), sample_times(2.0, 200)
@@ -88,6 +92,28 @@ def cases():
         ex = NewtonExplorer(ARM2)
         ex.solve_to((-1.0, 2.2))
         return ex
+
+    limits = np.array([[-np.pi, np.pi], [-0.2, 2.0], [-1.2, 0.8]])   # notebook 10's LIMITS
+
+    def gallery():
+        from ikcourse.heuristics import ccd, fabrik
+
+        def lm(arm, target, q0):
+            return solve(arm, target, q0, method="lm", tol=1e-9, max_iter=100)
+        return SolverGallery(ARM3, {"LM": lm, "CCD": ccd, "FABRIK": fabrik, "QP in limits": qp_solver(limits)},
+                             np.full(3, 0.3), bounds=limits, target=(-1.5, 2.0))
+
+    def secondary():
+        from ikcourse.diffik import follow_diffik
+        t_sec = sample_times(4.0, 200)
+        circle7 = circle_path([2.0, 1.5], 1.0, time_scaling(t_sec, 4.0)[0])
+        q_sec = solve(ARM7, circle7[0], np.full(7, 0.3), method="lm", tol=1e-12, max_iter=100).q
+
+        def manipulability_run(k0):
+            r = follow_diffik(ARM7, circle7, q_sec, t_sec, "ignore", secondary="manipulability", secondary_gain=k0)
+            return SecondaryRun(r.t, r.q, r.error, r.objective)
+        return SecondaryGainExplorer(ARM7, manipulability_run, gains=(0.0, 10.0), gain=2.0,
+                                     objective="manipulability w(θ) (m²)")
 
     return [
         ("fk", "01", "θ1 slider", lambda: FKExplorer(ARM2, q0=np.radians([40.0, 70.0])),
@@ -122,6 +148,9 @@ def cases():
         ("spatial", "09", "θ1 slider",
          lambda: SpatialExplorer(puma560(), q0=np.radians([30.0, 45.0, -60.0, 20.0, 50.0, -10.0])),
          lambda ex: slider_move(ex.sliders[0], 30.0, 31.0)),
+        ("gallery click", "10", "click a target", gallery,
+         lambda ex: click_move(ex, ex.axes[0], (-1.5, 2.0), (-1.3, 2.1))),
+        ("secondary gain", "10", "k₀ slider", secondary, lambda ex: slider_move(ex.slider, 2.0, 2.2)),
     ]
 
 

@@ -99,3 +99,46 @@ def test_explorers_blit_after_the_first_draw(name):
     control(ex).value = control(ex).value + 0.7 * (control(ex).max - control(ex).value)
     assert len(full_draws) == 1, f"{name}: a move caused a full redraw"
     assert not np.array_equal(before, np.asarray(canvas.buffer_rgba())), f"{name}: nothing changed"
+
+
+def test_frames_sent_to_the_browser_decode_to_the_canvas_pixels():
+    """The course canvas's frames (frame_png): a full frame is the picture, a diff frame drawn
+    over the last one (zeros transparent, as ipympl's front end composes it) gives the new one."""
+    import io
+
+    from PIL import Image
+
+    from ikcourse.widgets.base import frame_png
+
+    ex = FKExplorer(PlanarArm([2.0, 1.0]), q0=np.radians([40.0, 70.0]))
+    canvas = ex.figure.canvas
+    canvas.syncing_data_url = False
+    sent = []
+    canvas.send_binary = sent.append          # what the canvas would send over the comm
+    canvas.manager.web_sockets = {canvas}
+    canvas.draw()
+    picture = lambda: np.asarray(canvas.get_renderer().buffer_rgba()).copy()  # noqa: E731
+    shown = np.asarray(Image.open(io.BytesIO(sent[-1])).convert("RGBA"))
+    assert canvas._current_image_mode == "full" and np.array_equal(shown, picture())
+    ex.sliders[0].value = 55.0                # blitted: a diff frame
+    assert canvas._current_image_mode == "diff"
+    diff = np.asarray(Image.open(io.BytesIO(sent[-1])).convert("RGBA"))
+    composed = np.where(diff[..., 3:] == 0, shown, diff)
+    assert np.array_equal(composed, picture()) and not np.array_equal(composed, shown)
+    with pytest.raises(ValueError, match="rgba"):
+        frame_png(np.zeros((4, 4, 3), dtype=np.uint8))
+
+
+def test_a_click_does_not_walk_the_artists_for_picking():
+    from matplotlib.backend_bases import MouseButton, MouseEvent
+
+    fig = make_figure((3, 3))
+    ax = fig.subplots()
+    picked = []
+    (line,) = ax.plot([0, 1], [0, 1], picker=True)
+    fig.canvas.mpl_connect("pick_event", picked.append)
+    fig.canvas.draw()
+    x, y = ax.transData.transform((0.5, 0.5))
+    fig.canvas.callbacks.process("button_press_event",
+                                 MouseEvent("button_press_event", fig.canvas, x, y, button=MouseButton.LEFT))
+    assert picked == []                       # switched off (no explorer uses picking)

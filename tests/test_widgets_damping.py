@@ -137,3 +137,68 @@ def test_slider_and_click_are_blitted_not_redrawn():
     assert len(full) == 1, "a click caused a full redraw"
     assert not np.array_equal(after, np.asarray(canvas.buffer_rgba()))
     np.testing.assert_allclose(ex.target_marker.get_xydata()[0], [3.0, 1.5])
+
+
+# ---------------------------------------------------------------------------- solve_one = solve
+FIELDS = ("reason", "success", "iterations", "residual", "attempts", "method", "tol", "total_iterations")
+
+
+def same_result(a, b) -> bool:
+    """Every field of two IKResults equal, arrays bit for bit (q, history, errors, reached)."""
+    return (all(getattr(a, f) == getattr(b, f) for f in FIELDS)
+            and all(np.array_equal(getattr(a, f), getattr(b, f)) for f in ("q", "history", "errors", "reached")))
+
+
+def solve_cases():
+    """Targets FK(random θ) (some pushed 30 % out: unreachable), both tasks, random and singular
+    starts, λ log-uniform over the slider's range; dls and pinv. Seeded."""
+    rng = np.random.default_rng(17)
+    for arm in (PlanarArm([2.0, 1.0]), ARM3, PlanarArm([1.0, 0.9, 0.8, 0.7])):
+        for trial in range(40):
+            pose = arm.n > 2 and trial % 2 == 0
+            q_true = rng.uniform(-np.pi, np.pi, arm.n)
+            target = arm.pose(q_true) if pose else arm.fk(q_true)
+            if trial % 5 == 0:
+                target = target * 1.3
+            q0 = np.zeros(arm.n) if trial % 4 == 0 else rng.uniform(-np.pi, np.pi, arm.n)
+            yield arm, target, q0, "dls", float(10 ** rng.uniform(-3, 0.5))
+            yield arm, target, q0, "pinv", None
+
+
+def test_solve_one_gives_solve_s_numbers_bit_for_bit():
+    from ikcourse.widgets.damping import _plain_run, solve_one
+    plain = 0
+    reasons = set()
+    for arm, target, q0, method, lam in solve_cases():
+        kw = {} if lam is None else {"damping": lam}
+        fast = solve_one(arm, target, q0, method, tol=1e-10, max_iter=60, **kw)
+        ref = solve(arm, target, q0, method=method, tol=1e-10, max_iter=60, **kw)
+        assert same_result(fast, ref), (arm, target.tolist(), q0.tolist(), method, lam)
+        plain += _plain_run(arm, target, q0, method, 1e-10, 60, lam) is not None
+        reasons.add(fast.reason)
+    assert plain >= 200            # most of the 240 went through the plain loop, not solve
+    assert {"converged", "max_iter", "unreachable"} <= reasons
+    # the lecture's target from the singular home position, as notebook 07 shows it
+    ex = DampingExplorer(ARM3, TARGET, damping=0.3)
+    for lam in (0.3, 0.35, 0.01):
+        ex.slider.value = lam
+        ref = solve(ARM3, TARGET, np.zeros(3), method="dls", damping=lam, tol=1e-10, max_iter=60)
+        assert same_result(ex.result, ref)
+    assert same_result(ex.pinv, solve(ARM3, TARGET, np.zeros(3), method="pinv", tol=1e-10, max_iter=60))
+
+
+def test_the_comparison_catches_a_wrong_answer():
+    from ikcourse.widgets.damping import solve_one
+    fast = solve_one(ARM3, TARGET, np.zeros(3), "dls", tol=1e-10, max_iter=60, damping=0.3)
+    assert same_result(fast, solve(ARM3, TARGET, np.zeros(3), method="dls", tol=1e-10, max_iter=60, damping=0.3))
+    # a λ one part in 10^12 off gives other bits; so does one iterate, or one error, changed by an ulp
+    assert not same_result(fast, solve(ARM3, TARGET, np.zeros(3), method="dls", tol=1e-10, max_iter=60,
+                                       damping=0.3 * (1 + 1e-12)))
+    from dataclasses import replace
+    errors = fast.errors.copy()
+    errors[7] = np.nextafter(errors[7], np.inf)
+    assert not same_result(fast, replace(fast, errors=errors))
+    history = fast.history.copy()
+    history[3, 1] = np.nextafter(history[3, 1], -np.inf)
+    assert not same_result(fast, replace(fast, history=history))
+    assert not same_result(fast, replace(fast, iterations=fast.iterations - 1))
