@@ -222,10 +222,10 @@ def solve_one(arm: PlanarArm, target: np.ndarray, q0: np.ndarray, method: str, *
 
 def _plain_run(arm, target, q0, method, tol, max_iter, damping) -> IKResult | None:
     """The loop of :func:`solve_one`; None where it leaves the common case."""
-    target = np.asarray(target, dtype=float)
+    target, q0 = np.asarray(target, dtype=float), np.asarray(q0, dtype=float)
     n, m = arm.n, target.size
     if (type(arm) is not PlanarArm or m not in (2, 3) or target.shape != (m,) or n >= 8
-            or method not in ("dls", "pinv")):
+            or q0.shape != (n,) or method not in ("dls", "pinv") or (method == "pinv") != (damping is None)):
         return None
     task = arm.resolve_task(target)
     tgt = target[None]
@@ -238,7 +238,7 @@ def _plain_run(arm, target, q0, method, tol, max_iter, damping) -> IKResult | No
     lam2 = lam * lam                                         # numpy's lam ** 2: one product
     L = arm.lengths.tolist()
     t = target.tolist()
-    q = np.asarray(q0, dtype=float).reshape(n).tolist()
+    q = q0.tolist()
 
     def fused(q):
         """arm._fused for one configuration: F (1, m) and J (1, m, n), the same bits."""
