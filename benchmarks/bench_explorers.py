@@ -1,11 +1,12 @@
 """Every explorer's slider (or click) callback against a naive full redraw of the same figure.
 
 Run: ``.venv/bin/python benchmarks/bench_explorers.py [--repeat N]`` (or ``tools/course.py bench``);
-about half a minute on 2 shared cores.
+about two minutes on 2 quiet cores (the full draws take most of it).
 
-Each of the ten explorers in ``ikcourse/widgets/`` is built as its notebook builds it, on its
-ipympl canvas, headlessly (no browser: the canvas still renders with Agg and encodes the changed
-pixels as the PNG it would send, so both columns include that). After one full draw (which
+Every explorer of the ten notebooks (the twelve classes in ``ikcourse/widgets/``; sixteen moves)
+is built as its notebook builds it, on its ipympl canvas, headlessly (no browser: the canvas
+still renders with Agg and encodes the changed pixels as the PNG it would send,
+``ikcourse.widgets.base.frame_png``, so both columns include that). After one full draw (which
 caches the background of the blitting explorers; ``syncing_data_url`` is switched off, as ipympl
 does once a browser has connected: headless, ipympl would also re-encode the whole picture for the
 widget state on every frame, which no student's session does), the benchmark times
