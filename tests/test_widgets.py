@@ -6,6 +6,8 @@ import pytest
 from ikcourse import PlanarArm
 from ikcourse.widgets import FKExplorer, make_figure
 
+from widgetkit import assert_blitted
+
 
 def test_sliders_move_arm_and_readout_in_place():
     arm = PlanarArm([2.0, 1.0])
@@ -57,16 +59,9 @@ def test_explorer_rejects_bad_input():
 
 def test_moves_after_the_first_draw_are_blitted_not_redrawn():
     ex = FKExplorer(PlanarArm([2.0, 1.0]))
-    canvas = ex.figure.canvas
-    full_draws = []
-    canvas.mpl_connect("draw_event", lambda event: full_draws.append(event))
-    canvas.draw()                                   # the first full render caches the background
-    assert len(full_draws) == 1 and ex._background is not None
-    before = np.asarray(canvas.buffer_rgba()).copy()
-    ex.sliders[0].value = 120
-    after = np.asarray(canvas.buffer_rgba())
-    assert len(full_draws) == 1                     # no second full draw: the arm was blitted
-    assert not np.array_equal(before, after)        # and the pixels changed
+    # the first full render caches the background; the move is blitted and changes the pixels
+    assert_blitted(ex.figure, lambda: setattr(ex.sliders[0], "value", 120), "a θ1 move")
+    assert ex._background is not None
     # a static export (savefig) still shows the animated arm and does not poison the cache
     import io
     buf = io.BytesIO()
@@ -91,14 +86,9 @@ def _explorers():
 def test_explorers_blit_after_the_first_draw(name):
     make, control = _explorers()[name]
     ex = make()
-    canvas = ex.figure.canvas
-    full_draws = []
-    canvas.mpl_connect("draw_event", lambda event: full_draws.append(event))
-    canvas.draw()
-    before = np.asarray(canvas.buffer_rgba()).copy()
-    control(ex).value = control(ex).value + 0.7 * (control(ex).max - control(ex).value)
-    assert len(full_draws) == 1, f"{name}: a move caused a full redraw"
-    assert not np.array_equal(before, np.asarray(canvas.buffer_rgba())), f"{name}: nothing changed"
+    slider = control(ex)
+    assert_blitted(ex.figure, lambda: setattr(slider, "value", slider.value + 0.7 * (slider.max - slider.value)),
+                   f"{name}: a move")
 
 
 def test_frames_sent_to_the_browser_decode_to_the_canvas_pixels():

@@ -9,6 +9,8 @@ from ikcourse.redundancy import null_direction, self_motion
 from ikcourse.widgets.damping import DampingExplorer
 from ikcourse.widgets.nullspace import NullSpaceExplorer
 
+from widgetkit import watch_full_draws
+
 ARM3 = PlanarArm([2.0, 1.0, 1.0])
 TARGET = np.array([3.9, 0.4, 0.1])
 
@@ -121,10 +123,7 @@ def test_timing_panel_measures_only_on_click():
 def test_slider_and_click_are_blitted_not_redrawn():
     ex = DampingExplorer(ARM3, TARGET, damping=0.3)
     canvas = ex.figure.canvas
-    full = []
-    canvas.mpl_connect("draw_event", full.append)
-    canvas.draw_idle = canvas.draw                  # what the browser asks for after draw_idle
-    canvas.draw()
+    full = watch_full_draws(ex.figure)
     assert len(full) == 1 and ex._background is not None
     before = np.asarray(canvas.buffer_rgba()).copy()
     ex.slider.value = 0.05

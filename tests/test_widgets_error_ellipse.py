@@ -9,6 +9,8 @@ from ikcourse.joint_errors import ellipse_points, mahalanobis_sq, tip_covariance
 from ikcourse.artists import ErrorCloud
 from ikcourse.widgets.error_ellipse import ErrorEllipseExplorer
 
+from widgetkit import watch_full_draws
+
 ARM = PlanarArm([2.0, 1.0, 1.0])
 
 
@@ -78,18 +80,9 @@ def test_error_cloud_on_several_axes_and_bad_input():
         ErrorEllipseExplorer(ARM, sigma_deg=45.0)
 
 
-def _count_full_draws(ex):
-    """Draw once (caching the background); return the list that every later full draw appends to."""
-    full = []
-    ex.figure.canvas.mpl_connect("draw_event", full.append)
-    ex.figure.canvas.draw_idle = ex.figure.canvas.draw      # what the browser asks for after draw_idle
-    ex.figure.canvas.draw()
-    return full
-
-
 def test_ordinary_slider_moves_are_blitted_and_the_zoom_is_kept():
     ex = ErrorEllipseExplorer(ARM, np.radians([60.0, 30.0, 30.0]), sigma_deg=2.0)
-    full = _count_full_draws(ex)
+    full = watch_full_draws(ex.figure)
     assert len(full) == 1 and ex._background is not None
     limits = (ex.ax_zoom.get_xlim(), ex.ax_zoom.get_ylim())
     canvas = ex.figure.canvas
@@ -103,7 +96,7 @@ def test_ordinary_slider_moves_are_blitted_and_the_zoom_is_kept():
 
 def test_the_zoom_follows_when_the_cloud_leaves_or_shrinks():
     ex = ErrorEllipseExplorer(ARM, np.radians([60.0, 30.0, 30.0]), sigma_deg=2.0)
-    full = _count_full_draws(ex)
+    full = watch_full_draws(ex.figure)
     ex.angle_sliders[0].value = 120.0                   # the tip moves far: new limits, one full draw
     assert ex.zoom_changes == 2 and len(full) == 2
     ex.sigma_slider.value = 0.2                         # a tenth of the cloud: zoomed in again

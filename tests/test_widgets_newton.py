@@ -7,6 +7,8 @@ from matplotlib.backend_bases import MouseButton, MouseEvent
 from ikcourse import PlanarArm, solve
 from ikcourse.widgets.newton import NewtonExplorer
 
+from widgetkit import assert_blitted, watch_full_draws
+
 
 def click(explorer, ax, x, y):
     fig = explorer.figure
@@ -155,13 +157,7 @@ def test_three_link_arm_uses_the_pose_task():
 def test_moves_are_blitted_after_the_first_full_draw():
     ex = NewtonExplorer(PlanarArm([2.0, 1.0]))
     ex.solve_to((1.5, 1.5))
-    canvas = ex.figure.canvas
-    draws = []
-    canvas.mpl_connect("draw_event", lambda event: draws.append(event))
-    canvas.draw()
-    before = np.asarray(canvas.buffer_rgba()).copy()
-    ex.step.value = 0
-    assert len(draws) == 1 and not np.array_equal(before, np.asarray(canvas.buffer_rgba()))
+    assert_blitted(ex.figure, lambda: setattr(ex.step, "value", 0), "an iterate move")
 
 
 def test_bad_arguments():
@@ -200,11 +196,7 @@ def test_a_click_is_blitted_unless_the_error_axis_must_grow():
     def explorer_after_a_first_target():
         ex = NewtonExplorer(PlanarArm([2.0, 1.0]))
         ex.solve_to((-1.0, 2.2))
-        draws = []
-        ex.figure.canvas.mpl_connect("draw_event", draws.append)
-        ex.figure.canvas.draw_idle = ex.figure.canvas.draw     # what the browser asks for after draw_idle
-        ex.figure.canvas.draw()
-        return ex, draws
+        return ex, watch_full_draws(ex.figure)
 
     def click(ex, xy):
         canvas = ex.figure.canvas

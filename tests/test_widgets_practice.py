@@ -7,6 +7,8 @@ from matplotlib.backend_bases import MouseButton, MouseEvent
 from ikcourse import IKResult, PlanarArm, solve
 from ikcourse.widgets.practice import SecondaryGainExplorer, SecondaryRun, SolverGallery
 
+from widgetkit import assert_blitted
+
 ARM = PlanarArm([2.0, 1.0, 1.0])
 Q0 = np.array([0.3, 0.3, 0.3])
 LIMITS = np.array([[-np.pi, np.pi], [-1.0, 1.0], [-1.0, 1.0]])
@@ -98,13 +100,7 @@ def test_a_drag_follows_the_mouse_and_stops_at_release():
 
 def test_gallery_moves_are_blitted_after_the_first_draw():
     ex = _gallery(target=(1.0, 2.0))
-    canvas = ex.figure.canvas
-    draws = []
-    canvas.mpl_connect("draw_event", lambda event: draws.append(event))
-    canvas.draw()
-    before = np.asarray(canvas.buffer_rgba()).copy()
-    ex.solve_to((-2.0, -1.0))
-    assert len(draws) == 1 and not np.array_equal(before, np.asarray(canvas.buffer_rgba()))
+    assert_blitted(ex.figure, lambda: ex.solve_to((-2.0, -1.0)), "a new target")
 
 
 def test_gallery_rejects_bad_input():
@@ -151,13 +147,7 @@ def test_the_slider_reruns_and_redraws_in_place():
 
 def test_secondary_moves_are_blitted():
     ex = SecondaryGainExplorer(ARM, _toy_run, gains=(0.0, 4.0), gain=1.0)
-    canvas = ex.figure.canvas
-    draws = []
-    canvas.mpl_connect("draw_event", lambda event: draws.append(event))
-    canvas.draw()
-    before = np.asarray(canvas.buffer_rgba()).copy()
-    ex.slider.value = 4.0
-    assert len(draws) == 1 and not np.array_equal(before, np.asarray(canvas.buffer_rgba()))
+    assert_blitted(ex.figure, lambda: setattr(ex.slider, "value", 4.0), "a k₀ move")
 
 
 def test_secondary_explorer_rejects_bad_input():

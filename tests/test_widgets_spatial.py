@@ -9,6 +9,8 @@ from ikcourse.spatial import SpatialArm, puma560
 from ikcourse.artists3d import SpatialArmArtist, setup_axes3d
 from ikcourse.widgets.spatial import SpatialExplorer
 
+from widgetkit import assert_blitted
+
 ARM = puma560()
 
 
@@ -75,11 +77,5 @@ def test_artist_on_static_axes_and_bad_input():
 
 def test_slider_moves_are_blitted_after_the_first_draw():
     ex = SpatialExplorer(q0=[0.0, 0.8, -0.5, 0.3, 0.6, 0.2])
-    canvas = ex.figure.canvas
-    full_draws = []
-    canvas.mpl_connect("draw_event", lambda event: full_draws.append(event))
-    canvas.draw()
-    assert len(full_draws) == 1 and ex._background is not None
-    before = np.asarray(canvas.buffer_rgba()).copy()
-    ex.sliders[1].value = 10.0
-    assert len(full_draws) == 1 and not np.array_equal(before, np.asarray(canvas.buffer_rgba()))
+    assert_blitted(ex.figure, lambda: setattr(ex.sliders[1], "value", 10.0), "a θ2 move")
+    assert ex._background is not None
