@@ -188,11 +188,13 @@ def newton_line_search(arm, target: ArrayLike, q0: ArrayLike, *, tol: float = 1e
     q = np.broadcast_to(q, batch + (n,)).reshape(-1, n).copy()
     rows = target if target.ndim == 1 else np.broadcast_to(target, batch + target.shape[-1:]).reshape(q.shape[0], -1)
 
-    def norm_F(q_, at):
-        return np.linalg.norm(arm.residual(q_, rows if rows.ndim == 1 else rows[at], task), axis=-1)
+    def targets(at=None):                            # the targets of rows `at` (None: every row)
+        return rows if rows.ndim == 1 or at is None else rows[at]
 
-    everyone = np.arange(q.shape[0])
-    e = norm_F(q, everyone)
+    def norm_F(q_, at=None):
+        return np.linalg.norm(arm.residual(q_, targets(at), task), axis=-1)
+
+    e = norm_F(q)
     errors, steps = ([e.copy()], []) if history else (None, None)
     reason = np.where(e > tol, "max_iter", "converged").astype("<U9")
     iterations = np.zeros(q.shape[0], dtype=int)
@@ -201,7 +203,7 @@ def newton_line_search(arm, target: ArrayLike, q0: ArrayLike, *, tol: float = 1e
         if not live.size:
             break
         q_live = q[live]
-        F = arm.residual(q_live, rows if rows.ndim == 1 else rows[live], task)
+        F = arm.residual(q_live, targets(live), task)
         J = arm.jacobian(q_live, task)
         scale = np.abs(J).max(axis=(-2, -1)) ** n
         singular = np.abs(np.linalg.det(J)) <= rcond * np.maximum(scale, 1e-300)
