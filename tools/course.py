@@ -4,6 +4,8 @@
     python3 tools/course.py test        the whole test suite, as CI runs it (also under a second,
                                         newer Python when one is installed)
     python3 tools/course.py test ARGS   only the main pass, with pytest ARGS (e.g. -x tests/test_arm.py)
+    python3 tools/course.py test --quick   the maintainer's loop (about 2 minutes): all but the tests
+                                        that start servers or browsers or build venvs, solutions, PDFs
     python3 tools/course.py setup       only create / update the course's virtual environment
     python3 tools/course.py execute [NB ...]    re-execute notebooks in place (fresh kernel, outputs stored)
     python3 tools/course.py check [NB ...]      notebook hygiene report

@@ -42,6 +42,9 @@ IS_WINDOWS = os.name == "nt"
 #: one worker and queues the longest first; --no-loadscope-reorder keeps that queue, instead of
 #: pytest-xdist's largest-group-first), and the slowest tests listed at the end
 MAIN_PASS_ARGS = ["-n", "2", "--dist", "loadgroup", "--no-loadscope-reorder", "--durations=25"]
+#: ``test --quick``, the maintainer's loop: the main pass without the tests marked MAIN_PASS_ONLY
+QUICK_ARGS = ["-m", f"not {MAIN_PASS_ONLY}", "-n", "2", "--dist", "loadgroup", "--no-loadscope-reorder",
+              "--durations=10"]
 #: set in the environment of the second-Python pass (which is ``course.py test`` again)
 SECOND_PASS_ENV = "IKCOURSE_SECOND_PASS"
 
@@ -411,7 +414,31 @@ def use_reproducible_env(python: Path) -> None:
         os.environ.update(json.loads(proc.stdout))
 
 
+def quick_args(args: list[str]) -> list[str] | None:
+    """pytest's arguments for ``test --quick [ARGS]`` (None when ``--quick`` is not the first).
+
+    Every test except the ones marked ``once`` (servers, browsers, new venvs, solutions copies,
+    PDFs, nbgrader), on both cores: every notebook is still executed once and checked by strict
+    nbval and the freshness test.
+
+    Examples
+    --------
+    >>> quick_args(["--quick", "-x"])[:2], quick_args(["--quick", "-x"])[-1]
+    (['-m', 'not once'], '-x')
+    >>> quick_args(["tests/test_arm.py"]) is None
+    True
+    """
+    if args[:1] != ["--quick"]:
+        return None
+    return [*QUICK_ARGS, *args[1:]]
+
+
 def command_test(args: list[str]) -> int:
+    quick = quick_args(args)
+    if quick is not None:                     # no browser or node tools needed: none of it starts one
+        python = setup(with_tests=True)
+        use_reproducible_env(python)
+        return run([python, "-m", "pytest", *quick], cwd=ROOT)
     if os.environ.get(SECOND_PASS_ENV):   # run by start_second_python_pass: no servers, no browsers
         python = setup()
         use_reproducible_env(python)
