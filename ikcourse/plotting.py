@@ -187,6 +187,12 @@ def unlabelled_axes(fig: Figure) -> list[str]:
     []
     """
     fig.draw_without_rendering()
+    return _unlabelled(fig)
+
+
+def _unlabelled(fig: Figure) -> list[str]:
+    """:func:`unlabelled_axes` of a figure that has just been drawn (its layout and ticks are
+    current; the tick labels are asked for through ``Axis.get_ticklabels``, which updates them)."""
     missing = []
     for k, ax in enumerate(fig.axes, start=1):
         if not ax.get_visible() or not getattr(ax, "_axis3don", ax.axison):   # 3-D axes keep axison False
@@ -253,7 +259,7 @@ def _png_at_dpi(fig: Figure, dpi: float):
     width, height = struct.unpack(">II", data[16:24])
     scale = fig.dpi / dpi
     meta = {"width": int(round(width * scale)), "height": int(round(height * scale))}
-    missing = unlabelled_axes(fig)
+    missing = _unlabelled(fig)      # (print_figure has just drawn it: no third draw for this)
     if missing:
         meta[UNLABELLED_KEY] = missing
     return data, meta
