@@ -423,6 +423,50 @@ def _damped_kernel(J: np.ndarray, F: np.ndarray, damping: np.ndarray | float
     return h, hn
 
 
+#: from this many problems :func:`_gram` adds the products row by row (K-long vectors) instead of
+#: forming all of them at once (the same bits either way)
+_GRAM_ROWS = 64
+
+
+def _gram(J: np.ndarray, wide: bool, out: np.ndarray | None = None) -> np.ndarray:
+    """``J Jᵀ`` (``wide``) or ``Jᵀ J`` of K matrices J (K, m, n), as an (s, s, K) array.
+
+    Each entry is the sum of its products in index order, ``(p_0 + p_1) + p_2 + ...``, each
+    product rounded (no fused multiply-add), whatever K: a problem's matrix does not depend on the
+    rest of its batch. BLAS (which ``J @ Jᵀ`` calls once per matrix) would chain fused
+    multiply-adds, and costs about four times as much for thousands of small matrices.
+    """
+    K, m, n = J.shape
+    C = J.transpose(1, 2, 0) if wide else J.transpose(2, 1, 0)     # (s, d, K): rows of the products
+    s, d = C.shape[:2]
+    if out is None:
+        out = np.empty((s, s, K))
+    if d == 0:
+        out[...] = 0.0
+        return out
+    if K < _GRAM_ROWS:
+        P = C[:, None] * C[None, :]                                 # (s, s, d, K)
+        if d == 1:
+            out[...] = P[:, :, 0]
+        else:
+            np.add(P[:, :, 0], P[:, :, 1], out=out)
+            for k in range(2, d):
+                out += P[:, :, k]
+        return out
+    C = np.ascontiguousarray(C)
+    tmp = np.empty(K)
+    for i in range(s):
+        for j in range(i, s):
+            row = out[i, j]
+            np.multiply(C[i, 0], C[j, 0], out=row)
+            for k in range(1, d):
+                np.multiply(C[i, k], C[j, k], out=tmp)
+                row += tmp
+            if j > i:
+                out[j, i] = row
+    return out
+
+
 def _damped_solve(J: np.ndarray, F: np.ndarray, lam: np.ndarray) -> np.ndarray:
     """The damped solve for K problems; NaN rows where a matrix is singular (never raises).
     Call it inside ``np.errstate(all="ignore")``."""
@@ -432,18 +476,19 @@ def _damped_solve(J: np.ndarray, F: np.ndarray, lam: np.ndarray) -> np.ndarray:
     s = min(m, n)
     # J Jᵀ + λ² I (or Jᵀ J + λ² I): λ² added on the diagonal, 0.0 elsewhere (as the sum
     # with λ² · np.eye would: the same bits, without forming that K x s x s array)
-    A = J @ Jt if m <= n else Jt @ J
     if 0 < s <= _SMALL and K >= _SMALL_BATCH[s]:
         # LAPACK's arithmetic element by element (the same bits); not finite where singular.
         # The augmented rows [A + 0.0 | rhs], rows and columns first, for _lu_solve3
         if s == 3:
             M = np.empty((3, 4, K))
-            np.add(A.transpose(1, 2, 0), 0.0, out=M[:, :3])
+            _gram(J, m <= n, out=M[:, :3])
+            M[:, :3] += 0.0
             for i in range(3):
                 M[i, i] += lam2
             M[:, 3] = F.T if m <= n else (Jt @ F[..., None])[..., 0].T
             y = _lu_solve3(M)                 # (3, K)
         else:
+            A = _gram(J, m <= n).transpose(2, 0, 1).copy()
             A += 0.0
             for i in range(s):
                 A[:, i, i] += lam2
@@ -456,6 +501,7 @@ def _damped_solve(J: np.ndarray, F: np.ndarray, lam: np.ndarray) -> np.ndarray:
         for i in range(1, m):
             h += J[:, i] * y[i][:, None]
         return h
+    A = _gram(J, m <= n).transpose(2, 0, 1).copy()
     A += 0.0
     if s:
         A.reshape(K, s * s)[:, ::s + 1] += lam2[:, None]     # the diagonal (A is contiguous)

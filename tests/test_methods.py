@@ -425,10 +425,16 @@ def _hard_steps(rng, K, m, n):
 
 
 def _plain_damped(J, F, lam):
-    """The damped step written plainly (LAPACK per problem, λ²·I added, no shortcuts)."""
+    """The damped step written plainly (LAPACK per problem, λ²·I added, no shortcuts). J Jᵀ
+    (or Jᵀ J) is the sum of the products in index order, each rounded, as the course computes
+    it (not BLAS, whose fused multiply-adds round differently)."""
     K, m, n = J.shape
     Jt = np.swapaxes(J, -1, -2)
-    A = (J @ Jt if m <= n else Jt @ J) + (lam ** 2)[:, None, None] * np.eye(min(m, n))
+    rows = J if m <= n else Jt                               # (K, s, d): A = rows rowsᵀ
+    A = np.zeros((K, rows.shape[1], rows.shape[1]))
+    for k in range(rows.shape[2]):
+        A = A + rows[:, :, None, k] * rows[:, None, :, k]
+    A = A + (lam ** 2)[:, None, None] * np.eye(min(m, n))
     rhs = F[..., None] if m <= n else Jt @ F[..., None]
     y = np.full(rhs.shape, np.nan)
     for k in range(K):
@@ -552,3 +558,35 @@ def test_stall_shortcut_is_the_stall_test():
         with np.errstate(over="ignore"):
             exact = STALL_STEP * (1.0 + _row_norm(q))
             assert np.array_equal(_short(exact, q), np.ones(K, dtype=bool))
+
+
+@pytest.mark.parametrize("shape", [(3, 3), (2, 7), (3, 2), (2, 2), (6, 6), (2, 9), (1, 4)])
+def test_gram_is_the_sum_of_products_in_order_whatever_the_batch(shape):
+    """J Jᵀ / Jᵀ J of the damped solve: each entry (p_0 + p_1) + p_2 + ..., each product rounded,
+    the same bits for a problem alone as in any batch (both sides of _GRAM_ROWS), symmetric."""
+    from ikcourse.methods import _GRAM_ROWS, _gram
+    m, n = shape
+    J = np.random.default_rng(m * 10 + n).normal(size=(_GRAM_ROWS + 9, m, n)) * 3.0
+    J[0] = 0.0
+    J[1, 0] = -0.0
+    for wide in (True, False):
+        rows = J if wide else np.swapaxes(J, -1, -2)
+        plain = np.empty((rows.shape[1], rows.shape[1], J.shape[0]))
+        for a in range(rows.shape[1]):
+            for b in range(rows.shape[1]):
+                for k in range(J.shape[0]):
+                    acc = float(rows[k, a, 0] * rows[k, b, 0])
+                    for j in range(1, rows.shape[2]):
+                        acc = acc + float(rows[k, a, j] * rows[k, b, j])
+                    plain[a, b, k] = acc
+        batch = _gram(J, wide)
+        assert np.array_equal(batch + 0.0, plain + 0.0)
+        alone = np.concatenate([_gram(J[k:k + 1], wide) for k in range(J.shape[0])], axis=-1)
+        small = _gram(J[:_GRAM_ROWS - 1], wide)
+        assert np.array_equal(batch, alone) and np.array_equal(batch[..., :_GRAM_ROWS - 1], small)
+        assert np.array_equal(batch, np.swapaxes(batch, 0, 1))
+        ref = np.einsum("kij,kpj->ipk", rows, rows)
+        assert np.allclose(batch, ref, rtol=1e-14, atol=1e-12)
+        broken = plain.copy()
+        broken[0, -1, 5] = np.nextafter(broken[0, -1, 5], np.inf)       # one ulp: the check sees it
+        assert not np.array_equal(batch + 0.0, broken + 0.0)

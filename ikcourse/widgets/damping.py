@@ -10,6 +10,7 @@ from numpy.typing import ArrayLike
 
 from ikcourse._validate import as_float_array, positive_float, positive_int
 from ikcourse.arm import PlanarArm
+from ikcourse.methods import _gram
 from ikcourse.plotting import COLORS, ArmArtist, draw_workspace, setup_workspace_axes
 from ikcourse.solvers import METHODS, IKResult, solve
 from ikcourse.tolerances import GRADIENT_RCOND, ROUNDING, STALL_STEP
@@ -281,7 +282,7 @@ def _plain_run(arm, target, q0, method, tol, max_iter, damping) -> IKResult | No
                 break
             if method == "dls":                             # methods.damped_step, K = 1
                 Jt = np.swapaxes(J, -1, -2)
-                A = J @ Jt if m <= n else Jt @ J
+                A = _gram(J, m <= n).transpose(2, 0, 1).copy()
                 A += 0.0
                 for i in range(min(m, n)):
                     A[0, i, i] += lam2
