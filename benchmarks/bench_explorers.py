@@ -17,7 +17,10 @@ widget state on every frame, which no student's session does), the benchmark tim
   one) is charged that redraw: ``draw_idle`` is replaced by a synchronous ``canvas.draw()`` here;
 * ``full draw``: ``fig.canvas.draw()`` of the same figure (what a callback that rebuilds or
   redraws everything costs at least), median of ``--repeat``;
-* ``ratio`` = callback / full draw, and ``blit`` = whether the moves were blitted (no full draw).
+* ``ratio`` = callback / full draw, and ``blit`` = whether the moves were blitted (no full draw);
+* ``build``: the explorer's construction, once (ms; no figure drawn yet). An explorer that makes
+  its slider's runs up front (``SecondaryGainExplorer(batched=True)``) pays for them here, so the
+  work a move no longer does stays in view.
 
 Goals (issue 17): every callback ≤ 15 ms and ≤ 0.25 x the full redraw. Medians and ratios are
 measured in this one run (these machines are noisy).
@@ -27,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from pathlib import Path
 
 import matplotlib
@@ -71,7 +75,7 @@ def click_move(ex, ax, a, b):
 def cases():
     """(name, notebook, what is moved, make explorer, make the move) for the explorers of all ten
     notebooks (notebook 10's two as it builds them: ``SolverGallery`` with LM, CCD, FABRIK and the
-    QP in limits; ``SecondaryGainExplorer`` on the 7-link arm's circle)."""
+    QP in limits; ``SecondaryGainExplorer`` on the 7-link arm's circle, batched over the slider's steps)."""
     from ikcourse.widgets.damping import DampingExplorer
     from ikcourse.widgets.ellipse import EllipseExplorer
     from ikcourse.widgets.error_ellipse import ErrorEllipseExplorer
@@ -105,15 +109,15 @@ def cases():
                              np.full(3, 0.3), bounds=limits, target=(-1.5, 2.0))
 
     def secondary():
-        from ikcourse.diffik import follow_diffik
+        from ikcourse.diffik import follow_diffik_gains
         t_sec = sample_times(4.0, 200)
         circle7 = circle_path([2.0, 1.5], 1.0, time_scaling(t_sec, 4.0)[0])
         q_sec = solve(ARM7, circle7[0], np.full(7, 0.3), method="lm", tol=1e-12, max_iter=100).q
 
-        def manipulability_run(k0):
-            r = follow_diffik(ARM7, circle7, q_sec, t_sec, "ignore", secondary="manipulability", secondary_gain=k0)
-            return SecondaryRun(r.t, r.q, r.error, r.objective)
-        return SecondaryGainExplorer(ARM7, manipulability_run, gains=(0.0, 10.0), gain=2.0,
+        def manipulability_runs(gains):
+            runs = follow_diffik_gains(ARM7, circle7, q_sec, t_sec, gains, secondary="manipulability")
+            return [SecondaryRun(r.t, r.q, r.error, r.objective) for r in runs]
+        return SecondaryGainExplorer(ARM7, manipulability_runs, batched=True, gains=(0.0, 10.0), gain=2.0,
                                      objective="manipulability w(θ) (m²)")
 
     return [
@@ -155,9 +159,12 @@ def cases():
     ]
 
 
-def measure(make, make_move, repeat: int) -> tuple[float, float, bool]:
-    """Median ms of one move and of one full draw; whether every move was blitted."""
+def measure(make, make_move, repeat: int) -> tuple[float, float, float, bool]:
+    """Ms to build the explorer (once), median ms of one move and of one full draw; whether every
+    move was blitted."""
+    t0 = time.perf_counter()
     ex = make()
+    build = 1e3 * (time.perf_counter() - t0)
     canvas = ex.figure.canvas
     full = {"n": 0}
     canvas.mpl_connect("draw_event", lambda event: full.__setitem__("n", full["n"] + 1))
@@ -171,7 +178,7 @@ def measure(make, make_move, repeat: int) -> tuple[float, float, bool]:
     blitted = full["n"] == before
     naive = median_ms(canvas.draw, repeat)
     ex.close()
-    return callback, naive, blitted
+    return build, callback, naive, blitted
 
 
 def main() -> None:
@@ -179,14 +186,14 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=40, help="moves and full draws timed per explorer")
     args = parser.parse_args()
     print(f"explorer callbacks, median of {args.repeat} (ms); goal: ≤ {GOAL_MS:g} ms and ≤ {GOAL_RATIO:g} x full draw")
-    print(f"{'explorer':<16} {'nb':>2}  {'control':<19} {'callback':>8} {'full draw':>9} {'ratio':>6}  blit  goal")
+    print(f"{'explorer':<16} {'nb':>2}  {'control':<19} {'build':>7} {'callback':>8} {'full draw':>9} {'ratio':>6}  blit  goal")
     met_all = True
     for name, nb, what, make, make_move in cases():
-        cb, naive, blitted = measure(make, make_move, args.repeat)
+        build, cb, naive, blitted = measure(make, make_move, args.repeat)
         met = cb <= GOAL_MS and cb <= GOAL_RATIO * naive
         met_all &= met
-        print(f"{name:<16} {nb:>2}  {what:<19} {cb:8.2f} {naive:9.2f} {cb / naive:6.2f}  {'yes' if blitted else 'no ':<4}  "
-              f"{'met' if met else 'NOT met'}", flush=True)
+        print(f"{name:<16} {nb:>2}  {what:<19} {build:7.0f} {cb:8.2f} {naive:9.2f} {cb / naive:6.2f}  "
+              f"{'yes' if blitted else 'no ':<4}  {'met' if met else 'NOT met'}", flush=True)
     print(f"all callbacks: goal {'met' if met_all else 'NOT met'}")
 
 

@@ -63,7 +63,7 @@ from ikcourse.solvers import as_bounds
 from ikcourse.trajectory import TrackingResult, path_inputs
 
 __all__ = ["AVOIDANCE_GAIN", "DIFFIK_DAMPING", "DiffIKResult", "OBJECTIVES", "STRATEGIES",
-           "PathProblem", "follow_diffik", "joint_centring", "limits_problem", "manipulability_gradient", "nullspace_rates",
+           "PathProblem", "follow_diffik", "follow_diffik_gains", "joint_centring", "limits_problem", "manipulability_gradient", "nullspace_rates",
            "objective", "qp_rates"]
 
 STRATEGIES: tuple[str, ...] = ("ignore", "clip", "nullspace", "qp")
@@ -95,6 +95,20 @@ def _planar_jacobian_derivative(arm: Any, q: np.ndarray, task: str) -> np.ndarra
     if task == "pose":
         d = np.concatenate([d, np.zeros(d.shape[:-2] + (1, n))], axis=-2)
     return d
+
+
+def _closed_form_gradient(arm: Any, task: str) -> bool:
+    """Whether :func:`manipulability_gradient` has its closed form for ``arm`` and ``task``."""
+    return hasattr(arm, "lengths") and task in ("position", "pose")
+
+
+def _planar_manipulability_gradient(arm: Any, q: np.ndarray, task: str, J: np.ndarray, P: np.ndarray
+                                    ) -> np.ndarray:
+    """The closed form of :func:`manipulability_gradient`, given ``J = arm.jacobian(q, task)``
+    and its pseudoinverse ``P = np.linalg.pinv(J)`` (..., n, m)."""
+    w = manipulability(J)
+    dJ = _planar_jacobian_derivative(arm, q, task)          # (..., n_k, m, n)
+    return w[..., None] * np.einsum("...kmi,...im->...k", dJ, P)
 
 
 def manipulability_gradient(arm: Any, q: ArrayLike, task: str = "position", *,
@@ -130,12 +144,9 @@ def manipulability_gradient(arm: Any, q: ArrayLike, task: str = "position", *,
     """
     arm = require_arm(arm)
     q = as_float_array(q, "q", last_dim=int(arm.n))
-    if step is None and hasattr(arm, "lengths") and task in ("position", "pose"):
+    if step is None and _closed_form_gradient(arm, task):
         J = np.asarray(arm.jacobian(q, task), dtype=float)
-        w = manipulability(J)
-        P = np.linalg.pinv(J)                                   # (..., n, m)
-        dJ = _planar_jacobian_derivative(arm, q, task)          # (..., n_k, m, n)
-        return w[..., None] * np.einsum("...kmi,...im->...k", dJ, P)
+        return _planar_manipulability_gradient(arm, q, task, J, np.linalg.pinv(J))
     h = 1e-6 if step is None else positive_float(step, "step")
     n = int(arm.n)
     cols = []
@@ -223,9 +234,9 @@ def objective(name: str, arm: Any, q: ArrayLike, task: str = "position",
 
 
 # ---------------------------------------------------------------------------- the laws
-def _null_projector(J: np.ndarray) -> np.ndarray:
-    """``I − J⁺J`` (exact pseudoinverse), shape (n, n)."""
-    return np.eye(J.shape[-1]) - np.linalg.pinv(J) @ J
+def _null_projector(J: np.ndarray, P: np.ndarray | None = None) -> np.ndarray:
+    """``I − J⁺J`` (exact pseudoinverse; ``P = np.linalg.pinv(J)`` if already known), shape (..., n, n)."""
+    return np.eye(J.shape[-1]) - (np.linalg.pinv(J) if P is None else P) @ J
 
 
 def nullspace_rates(J: ArrayLike, v: ArrayLike, gradient: ArrayLike, gain: float, *,
@@ -587,6 +598,113 @@ def follow_diffik(arm: Any, waypoints: ArrayLike, q0: ArrayLike, t: ArrayLike,
         qs.append(q)
     return _pack_follow(arm, np.array(qs), np.array(rates).reshape(-1, n), xs, t, task, strategy,
                         lam, secondary, k_s, limits, vmax, bounds)
+
+
+def follow_diffik_gains(arm: Any, waypoints: ArrayLike, q0: ArrayLike, t: ArrayLike, gains: ArrayLike,
+                        strategy: str = "ignore", *, secondary: str, bounds: ArrayLike | None = None,
+                        qdot_max: ArrayLike | None = None, damping: float = DIFFIK_DAMPING,
+                        avoidance_gain: float = AVOIDANCE_GAIN, task: str | None = None) -> list[DiffIKResult]:
+    """:func:`follow_diffik` for many secondary gains at once: one run per gain, the same bits.
+
+    The runs of a gain sweep (the k₀ slider of notebook 10) differ only in ``secondary_gain``,
+    so they are stepped together: every step makes one stacked call per operation for all the
+    gains (G Jacobians, G pseudoinverses, G damped solves) instead of G separate calls. Every
+    row goes through the same numpy operations, on the same numbers, in the same order as in
+    :func:`follow_diffik`, so each run equals ``follow_diffik(..., secondary_gain=k)`` bit for
+    bit (``tests/test_diffik.py`` checks it on many gains). Strategy ``"qp"`` (one DAQP call per
+    problem anyway) runs the gains one by one.
+
+    Parameters
+    ----------
+    arm, waypoints, q0, t, strategy, bounds, qdot_max, damping, avoidance_gain, task
+        As for :func:`follow_diffik`.
+    gains : array_like, shape (G,)
+        The secondary gains k_s >= 0.
+    secondary : {"manipulability", "centring"}
+        The secondary objective (:data:`OBJECTIVES`).
+
+    Returns
+    -------
+    list of DiffIKResult
+        One per gain, in the order of ``gains``.
+
+    Examples
+    --------
+    >>> from ikcourse import PlanarArm
+    >>> arm, q0 = PlanarArm([2.0, 1.0, 1.0]), np.array([0.2, 1.2, 1.5])
+    >>> t = np.linspace(0.0, 2.0, 101)
+    >>> xs = np.repeat(arm.fk(q0)[None], t.size, axis=0)
+    >>> runs = follow_diffik_gains(arm, xs, q0, t, [0.0, 1.0], secondary="manipulability")
+    >>> [r.objective[-1].round(3) for r in runs]
+    [np.float64(3.438), np.float64(3.892)]
+    >>> one = follow_diffik(arm, xs, q0, t, "ignore", secondary="manipulability", secondary_gain=1.0)
+    >>> bool(np.array_equal(runs[1].q, one.q))
+    True
+    """
+    arm = require_arm(arm)
+    strategy = choice(strategy, "strategy", STRATEGIES)
+    choice(secondary, "secondary", tuple(OBJECTIVES))
+    ks = as_float_array(gains, "gains")
+    if ks.ndim != 1 or np.any(ks < 0):
+        raise ValueError(f"gains must be a 1-D array of secondary gains >= 0, got {np.asarray(gains).tolist()!r}")
+    options = {"bounds": bounds, "qdot_max": qdot_max, "damping": damping, "secondary": secondary,
+               "avoidance_gain": avoidance_gain, "task": task}
+    if strategy == "qp" or ks.size < 2:
+        return [follow_diffik(arm, waypoints, q0, t, strategy, secondary_gain=float(k), **options) for k in ks]
+    k_a = positive_float(avoidance_gain, "avoidance_gain", allow_zero=True)
+    lam = damping_value(damping)
+    xs, task, q, t, dt = path_inputs(arm, waypoints, q0, t, task)
+    n, G = int(arm.n), ks.size
+    limits = as_bounds(bounds, n)
+    if strategy == "nullspace" and limits is None:
+        raise ValueError("bounds are needed by strategy 'nullspace' (the centre it steers to)")
+    if strategy == "clip" and limits is not None and np.any((q < limits[0]) | (q > limits[1])):
+        raise ValueError(f"q0 must lie within the joint limits bounds, got q0={q.tolist()}")
+    vmax = _speed_limits(qdot_max, n)
+
+    # the manipulability gradient's closed form and the null projector share one J⁺ per step
+    shared = secondary == "manipulability" and _closed_form_gradient(arm, task)
+    Q = np.repeat(q[None], G, axis=0)                     # (G, n): one row per gain
+    on = ks > 0                                           # follow_diffik skips the gradient at k_s = 0
+    qs, rates = [Q], []
+    for k in range(dt.size):
+        J = np.asarray(arm.jacobian(Q, task), dtype=float)                       # (G, m, n)
+        v = -np.asarray(arm.residual(Q, xs[k + 1], task), dtype=float) / dt[k]   # (G, m)
+        P = np.linalg.pinv(J) if shared else None
+        g = np.zeros((G, n))
+        if on.any():
+            grad = (_planar_manipulability_gradient(arm, Q[on], task, J[on], P[on]) if shared
+                    else OBJECTIVES[secondary](arm, Q[on], task, bounds)[1])
+            g[on] = ks[on, None] * grad
+        if strategy == "nullspace":
+            g = g + k_a * joint_centring(Q, bounds)[1]
+        qdot = _nullspace_rows(J, v, g, lam, P)
+        if strategy == "clip":
+            if vmax is not None:
+                qdot = np.clip(qdot, -vmax, vmax)
+            Q_new = Q + qdot * dt[k]
+            if limits is not None:
+                Q_new = np.clip(Q_new, limits[0], limits[1])
+        else:
+            Q_new = Q + qdot * dt[k]
+        rates.append((Q_new - Q) / dt[k])
+        Q = Q_new
+        qs.append(Q)
+    Qs, R = np.stack(qs, axis=1), np.stack(rates, axis=1)   # (G, K+1, n), (G, K, n)
+    return [_pack_follow(arm, Qs[i], R[i], xs, t, task, strategy, lam, secondary, float(ks[i]), limits, vmax,
+                         bounds) for i in range(G)]
+
+
+def _nullspace_rows(J: np.ndarray, v: np.ndarray, secondary: np.ndarray, lam: float,
+                    P: np.ndarray | None = None) -> np.ndarray:
+    """:func:`_nullspace_core` for G problems at once, row by row the same bits: J (G, m, n),
+    v (G, m), secondary (G, n), optionally ``P = np.linalg.pinv(J)`` -> (G, n)."""
+    qdot = damped_step(J, v, lam)
+    moving = np.any(secondary, axis=-1)                    # rows whose θ̇₀ is not all zero
+    if moving.any():
+        N = _null_projector(J[moving], None if P is None else P[moving])
+        qdot[moving] = qdot[moving] + (N @ secondary[moving][..., None])[..., 0]
+    return qdot
 
 
 def _pack_follow(arm, Q, rates, xs, t, task, strategy, lam, secondary, k_s, limits, vmax, bounds):

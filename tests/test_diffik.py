@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from ikcourse import PlanarArm, solve
-from ikcourse.diffik import (STRATEGIES, follow_diffik, joint_centring, limits_problem,
+from ikcourse.diffik import (STRATEGIES, follow_diffik, follow_diffik_gains, joint_centring, limits_problem,
                              manipulability_gradient, nullspace_rates, objective, qp_rates)
 from ikcourse.singularity import manipulability
 from ikcourse.spatial import puma560
@@ -133,6 +133,77 @@ def test_secondary_task_improves_while_the_tip_holds(lengths, q0, secondary):
         assert np.all(np.diff(r.objective) >= -1e-9) and r.objective[-1] > r.objective[0] + 1e-3
     still = follow_diffik(arm, xs, q0, t, "ignore", secondary=secondary, secondary_gain=0.0)
     assert np.allclose(still.q, q0) and np.allclose(still.objective, still.objective[0])
+
+
+# ---------------------------------------------------------------------------- a gain sweep at once
+_RESULT_ARRAYS = ("t", "q", "tip", "desired", "error", "qdot", "objective", "violation", "speed_violation")
+
+
+def _assert_same_run(a, b):
+    for name in _RESULT_ARRAYS:
+        x, y = getattr(a, name), getattr(b, name)
+        assert np.array_equal(x, y), f"{name} differs by {np.max(np.abs(x - y)):.3g}"
+    assert (a.strategy, a.secondary, a.secondary_gain, a.law, a.damping) == \
+        (b.strategy, b.secondary, b.secondary_gain, b.law, b.damping)
+
+
+@pytest.mark.parametrize("strategy", ["ignore", "clip", "nullspace"])
+@pytest.mark.parametrize("secondary", ["manipulability", "centring"])
+def test_a_gain_sweep_equals_one_run_per_gain_bit_for_bit(strategy, secondary):
+    rng = np.random.default_rng(17)
+    arm = PlanarArm([1.0, 0.9, 0.8, 0.7, 0.6, 0.5, 0.4])
+    t = np.linspace(0.0, 2.0, 41)
+    q0 = rng.uniform(-0.6, 0.6, 7) + 0.3
+    xs = arm.fk(q0) + 0.4 * np.stack([np.sin(t), 1 - np.cos(t)], axis=-1)
+    bounds = [[-1.5, 1.5]] * 7
+    gains = np.concatenate([[0.0], rng.uniform(0.0, 10.0, 9), [3.0, 3.0]])   # 0, random, a repeat
+    runs = follow_diffik_gains(arm, xs, q0, t, gains, strategy, secondary=secondary, bounds=bounds,
+                               qdot_max=1.5)
+    assert len(runs) == gains.size
+    for k, run in zip(gains, runs):
+        one = follow_diffik(arm, xs, q0, t, strategy, secondary=secondary, secondary_gain=float(k),
+                            bounds=bounds, qdot_max=1.5)
+        _assert_same_run(run, one)
+
+
+def test_a_gain_sweep_on_notebook_10s_circle_and_a_one_ulp_gain_is_told_apart():
+    from ikcourse.trajectory import circle_path, sample_times, time_scaling
+    arm = PlanarArm([1.0, 0.9, 0.8, 0.7, 0.6, 0.5, 0.4])
+    t = sample_times(4.0, 200)
+    circle = circle_path([2.0, 1.5], 1.0, time_scaling(t, 4.0)[0])
+    q0 = solve(arm, circle[0], np.full(7, 0.3), method="lm", tol=1e-12, max_iter=100).q
+    gains = np.linspace(0.0, 10.0, 51)
+    runs = follow_diffik_gains(arm, circle, q0, t, gains, secondary="manipulability")
+    for i in (0, 1, 10, 11, 37, 50):
+        _assert_same_run(runs[i], follow_diffik(arm, circle, q0, t, "ignore", secondary="manipulability",
+                                                secondary_gain=gains[i]))
+    # the comparison can fail: a gain one ulp away is a different run, and array_equal sees it
+    near = follow_diffik(arm, circle, q0, t, "ignore", secondary="manipulability",
+                         secondary_gain=float(np.nextafter(gains[10], np.inf)))
+    assert not np.array_equal(near.q, runs[10].q)
+    with pytest.raises(AssertionError):
+        _assert_same_run(near, runs[10])
+
+
+def test_a_qp_gain_sweep_runs_the_gains_one_by_one():
+    p = limits_problem(steps=20)
+    runs = follow_diffik_gains(p.arm, p.waypoints, p.q0, p.t, [0.0, 0.5], "qp", secondary="centring",
+                               bounds=p.bounds, qdot_max=p.qdot_max)
+    for k, run in zip([0.0, 0.5], runs):
+        _assert_same_run(run, p.follow("qp", secondary="centring", secondary_gain=k))
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    ({"gains": [[1.0, 2.0]]}, "gains"), ({"gains": [1.0, -0.5]}, "gains"), ({"gains": [1.0, np.nan]}, "gains"),
+    ({"secondary": "speed"}, "secondary"), ({"strategy": "project"}, "strategy"),
+    ({"strategy": "nullspace"}, "bounds"), ({"avoidance_gain": -1.0}, "avoidance_gain"),
+])
+def test_a_gain_sweep_rejects_bad_input_naming_the_argument(kwargs, name):
+    args = {"gains": [0.0, 1.0], "strategy": "ignore", "secondary": "manipulability"} | kwargs
+    arm = PlanarArm([1.0] * 3)
+    with pytest.raises(ValueError, match=name):
+        follow_diffik_gains(arm, np.ones((5, 2)), [0.1, 0.2, 0.3], np.arange(5.0), args.pop("gains"),
+                            args.pop("strategy"), **args)
 
 
 # ---------------------------------------------------------------------------- the three strategies

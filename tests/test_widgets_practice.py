@@ -5,7 +5,7 @@ import pytest
 from matplotlib.backend_bases import MouseButton, MouseEvent
 
 from ikcourse import IKResult, PlanarArm, solve
-from ikcourse.widgets.practice import SecondaryGainExplorer, SecondaryRun, SolverGallery
+from ikcourse.widgets.practice import SLIDER_STEPS, SecondaryGainExplorer, SecondaryRun, SolverGallery
 
 from widgetkit import assert_blitted
 
@@ -148,6 +148,63 @@ def test_the_slider_reruns_and_redraws_in_place():
 def test_secondary_moves_are_blitted():
     ex = SecondaryGainExplorer(ARM, _toy_run, gains=(0.0, 4.0), gain=1.0)
     assert_blitted(ex.figure, lambda: setattr(ex.slider, "value", 4.0), "a k₀ move")
+
+
+def test_batched_runs_every_slider_step_once_and_a_move_only_draws():
+    calls = []
+
+    def runs(gains):
+        calls.append(np.array(gains))
+        return [_toy_run(k) for k in gains]
+    ex = SecondaryGainExplorer(ARM, runs, gains=(0.0, 4.0), gain=1.2, batched=True)
+    assert len(calls) == 1 and np.array_equal(calls[0], np.linspace(0.0, 4.0, SLIDER_STEPS + 1))
+    np.testing.assert_allclose(ex.secondary_line.get_ydata(), 1.2 * ex.current.t)
+    for value in (0.0, 3.2, 4.0, 0.08):                         # slider steps: looked up, not run
+        ex.slider.value = value
+        assert len(calls) == 1
+        np.testing.assert_allclose(ex.secondary_line.get_ydata(), value * ex.current.t, atol=1e-12)
+        assert f"k₀ = {value:.2f}" in ex.readout.value
+    # a step as the browser's slider computes it (a few ulps off linspace) is still that step
+    ex.slider.value = 0.0 + 37 * (4.0 / SLIDER_STEPS)
+    assert len(calls) == 1 and ex.current is ex._step_runs[37]
+    ex.slider.value = 1.234                                     # off the steps (set from code): run alone
+    assert len(calls) == 2 and calls[-1].tolist() == [1.234]
+    np.testing.assert_allclose(ex.secondary_line.get_ydata(), 1.234 * ex.current.t)
+    # the same figure as the one-gain explorer shows for the same value
+    one = SecondaryGainExplorer(ARM, _toy_run, gains=(0.0, 4.0), gain=1.2)
+    one.slider.value = ex.slider.value = 3.2
+    for a, b in [(ex.secondary_line, one.secondary_line), (ex.error_line, one.error_line), (ex.tip_path, one.tip_path)]:
+        np.testing.assert_array_equal(a.get_xydata(), b.get_xydata())
+    assert ex.ax_sec.get_ylim() == one.ax_sec.get_ylim() and ex.ax_err.get_ylim() == one.ax_err.get_ylim()
+    assert_blitted(ex.figure, lambda: setattr(ex.slider, "value", 2.0), "a batched k₀ move")
+
+
+def test_batched_on_notebook_10s_circle_shows_the_runs_of_follow_diffik():
+    from ikcourse.diffik import follow_diffik, follow_diffik_gains
+    from ikcourse.trajectory import circle_path, sample_times, time_scaling
+    arm7 = PlanarArm([1.0, 0.9, 0.8, 0.7, 0.6, 0.5, 0.4])
+    t = sample_times(4.0, 60)
+    circle = circle_path([2.0, 1.5], 1.0, time_scaling(t, 4.0)[0])
+    q0 = solve(arm7, circle[0], np.full(7, 0.3), method="lm", tol=1e-12, max_iter=100).q
+
+    def runs(gains):
+        return [SecondaryRun(r.t, r.q, r.error, r.objective)
+                for r in follow_diffik_gains(arm7, circle, q0, t, gains, secondary="manipulability")]
+    ex = SecondaryGainExplorer(arm7, runs, gains=(0.0, 10.0), gain=2.0, batched=True)
+    ex.slider.value = 7.4
+    r = follow_diffik(arm7, circle, q0, t, "ignore", secondary="manipulability", secondary_gain=7.4)
+    np.testing.assert_array_equal(ex.current.q, r.q)
+    np.testing.assert_array_equal(ex.secondary_line.get_ydata(), r.objective)
+
+
+def test_batched_rejects_a_run_that_is_not_one_per_gain():
+    with pytest.raises(ValueError, match="run"):
+        SecondaryGainExplorer(ARM, lambda ks: [_toy_run(k) for k in ks[:-1]], gains=(0.0, 1.0), gain=0.5,
+                              batched=True)
+    with pytest.raises(ValueError, match="SecondaryRun"):
+        SecondaryGainExplorer(ARM, lambda ks: [None] * len(ks), gains=(0.0, 1.0), gain=0.5, batched=True)
+    with pytest.raises(ValueError, match="batched"):
+        SecondaryGainExplorer(ARM, _toy_run, gains=(0.0, 1.0), gain=0.5, batched="yes")
 
 
 def test_secondary_explorer_rejects_bad_input():

@@ -30,7 +30,7 @@ from ikcourse.plotting import COLORS, ArmArtist, draw_workspace, setup_workspace
 from ikcourse.solvers import IKResult
 from ikcourse.widgets.base import Explorer, make_figure
 
-__all__ = ["SecondaryGainExplorer", "SecondaryRun", "SolverGallery", "qp_solver"]
+__all__ = ["SLIDER_STEPS", "SecondaryGainExplorer", "SecondaryRun", "SolverGallery", "qp_solver"]
 
 #: A solver of the gallery: ``solver(arm, target (2,), q0 (n,)) -> IKResult``.
 Solver = Callable[[PlanarArm, np.ndarray, np.ndarray], IKResult]
@@ -286,6 +286,8 @@ class SecondaryRun:
 
 
 _ERROR_FLOOR = 1e-16
+#: Steps of the k₀ slider of :class:`SecondaryGainExplorer` (its values: ``linspace(low, high, 51)``).
+SLIDER_STEPS = 50
 
 
 class SecondaryGainExplorer(Explorer):
@@ -299,9 +301,10 @@ class SecondaryGainExplorer(Explorer):
     ----------
     arm : PlanarArm
     run : callable
-        ``run(k_0) -> SecondaryRun``.
+        ``run(k_0) -> SecondaryRun``, called on every slider release; or, with ``batched``,
+        ``run(gains) -> sequence of SecondaryRun`` for an array of gains (G,).
     gains : (float, float)
-        Slider range of k_0 (≥ 0).
+        Slider range of k_0 (≥ 0). The slider has :data:`SLIDER_STEPS` steps.
     gain : float
         Initial k_0.
     objective : str
@@ -309,12 +312,19 @@ class SecondaryGainExplorer(Explorer):
     strobe : int
         How many arms are drawn along the run.
     figsize : (float, float)
+    batched : bool
+        ``run`` takes an array of gains: it is called once, at construction, for every value
+        the slider can take (e.g. on :func:`ikcourse.diffik.follow_diffik_gains`, which steps
+        the runs together), and a slider move then only draws the run of its value. A value
+        off the slider's steps (set from code) is run on its own, ``run([k_0])[0]``.
 
     Attributes
     ----------
     slider : ipywidgets.FloatSlider
     current : SecondaryRun
     readout : ipywidgets.HTML
+    steps : numpy.ndarray, shape (SLIDER_STEPS + 1,)
+        The slider's values ``linspace(low, high, SLIDER_STEPS + 1)``.
 
     Examples
     --------
@@ -329,12 +339,20 @@ class SecondaryGainExplorer(Explorer):
     >>> ex.slider.value = 2.0
     >>> float(ex.secondary_line.get_ydata()[-1])
     2.0
+
+    Batched: every slider value's run made at once, at construction.
+
+    >>> runs = lambda ks: [run(k) for k in ks]       # a real one steps the runs together
+    >>> ex = SecondaryGainExplorer(arm, runs, gains=(0.0, 2.0), gain=1.0, objective="H", batched=True)
+    >>> ex.slider.value = 0.4
+    >>> float(ex.secondary_line.get_ydata()[-1])
+    0.4
     """
 
     def __init__(self, arm: PlanarArm, run: Callable[[float], SecondaryRun], *,
                  gains: tuple[float, float] = (0.0, 5.0), gain: float = 1.0,
                  objective: str = "secondary objective H(θ)", strobe: int = 5,
-                 figsize: tuple[float, float] = (11.0, 3.8)) -> None:
+                 figsize: tuple[float, float] = (11.0, 3.8), batched: bool = False) -> None:
         if not isinstance(arm, PlanarArm):
             raise ValueError(f"arm must be a PlanarArm, got {arm!r}")
         if not callable(run):
@@ -348,12 +366,18 @@ class SecondaryGainExplorer(Explorer):
             raise ValueError(f"gain must lie in gains {gains!r}, got {gain!r}")
         if not isinstance(strobe, int) or strobe < 2:
             raise ValueError(f"strobe must be an integer >= 2, got {strobe!r}")
-        self.arm, self.run = arm, run
+        if not isinstance(batched, bool):
+            raise ValueError(f"batched must be True or False, got {batched!r}")
+        self.arm, self.run, self.batched = arm, run, batched
+        self.steps = np.linspace(lo, hi, SLIDER_STEPS + 1)
+        self._step_runs: list[SecondaryRun] | None = None
+        if batched:
+            self._step_runs = self._run_many(self.steps)
         self.figure = make_figure(figsize)
         self.ax_arm, self.ax_err, self.ax_sec = self.figure.subplots(1, 3, width_ratios=(1.0, 1.0, 1.0))
         # axis limits fixed from the two ends of the slider, so a move only blits
-        ends = [self._checked(run(g)) for g in (lo, hi)]
-        first = self._checked(run(gain))
+        ends = [self._run_at(g) for g in (lo, hi)]
+        first = self._run_at(gain)
         self._fixed_limits(ends + [first])
 
         setup_workspace_axes(self.ax_arm, arm, margin=0.08)
@@ -378,7 +402,7 @@ class SecondaryGainExplorer(Explorer):
         self.animate(*[a for art in self.strobe for a in art.artists], self.tip_path, self.error_line,
                      self.secondary_line)
 
-        self.slider = widgets.FloatSlider(value=gain, min=lo, max=hi, step=(hi - lo) / 50, description="k₀",
+        self.slider = widgets.FloatSlider(value=gain, min=lo, max=hi, step=(hi - lo) / SLIDER_STEPS, description="k₀",
                                           readout_format=".2f", continuous_update=False,
                                           layout=widgets.Layout(width="360px"))
         self.readout = widgets.HTML(layout=widgets.Layout(width="480px"))
@@ -394,6 +418,23 @@ class SecondaryGainExplorer(Explorer):
             raise ValueError(f"run(gain) must return a SecondaryRun, got {type(run).__name__}")
         return run
 
+    def _run_many(self, gains: np.ndarray) -> list[SecondaryRun]:
+        """``run(gains)`` of a batched ``run``, checked: one SecondaryRun per gain."""
+        runs = self.run(gains.copy())
+        if not hasattr(runs, "__len__") or len(runs) != gains.size:
+            raise ValueError(f"run(gains) must return one SecondaryRun per gain ({gains.size}), got {runs!r:.80}")
+        return [self._checked(r) for r in runs]
+
+    def _run_at(self, gain: float) -> SecondaryRun:
+        """The run of ``gain``: looked up when the runs of the slider's steps were made at once
+        (a value within 1e-9 of a step's span of one), else run now."""
+        if self._step_runs is not None:
+            i = int(np.clip(np.rint((gain - self.steps[0]) / (self.steps[1] - self.steps[0])), 0, SLIDER_STEPS))
+            if abs(gain - self.steps[i]) <= 1e-9 * (self.steps[1] - self.steps[0]):
+                return self._step_runs[i]
+            return self._run_many(np.array([gain]))[0]
+        return self._checked(self.run(gain))
+
     def _fixed_limits(self, runs: list[SecondaryRun]) -> None:
         t = np.concatenate([r.t for r in runs])
         err = np.maximum(np.concatenate([r.primary_error for r in runs]), _ERROR_FLOOR)
@@ -405,7 +446,7 @@ class SecondaryGainExplorer(Explorer):
         self.ax_sec.set_ylim(sec.min() - pad, sec.max() + pad)
 
     def _on_change(self, change=None) -> None:
-        self._show(self._checked(self.run(float(self.slider.value))))
+        self._show(self._run_at(float(self.slider.value)))
 
     def _update(self) -> None:
         self._on_change()
