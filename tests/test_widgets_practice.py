@@ -51,9 +51,9 @@ def test_a_click_solves_in_every_panel_from_the_same_start():
         np.testing.assert_allclose(res.q, again.q, atol=1e-12)
         np.testing.assert_allclose(ex.arm_artists[k].links.get_xydata(), ARM.joint_positions(res.q), atol=1e-12)
         np.testing.assert_allclose(ex.targets[k].get_xydata()[0], target)
-        assert f"{int(res.iterations)} iterations" in ex.captions[k].get_text()
+        assert f"{int(res.iterations)} iterations" in ex.captions[k]
     assert ex.results["LM"].success and np.linalg.norm(ARM.fk(ex.results["LM"].q) - target) <= 1e-9
-    assert "LM: converged" in ex.captions[0].get_text()
+    assert "LM: converged" in ex.captions[0]
     fewest = min(ex.results, key=lambda m: (not ex.results[m].success, ex.results[m].iterations))
     assert f"target ({target[0]:.2f}, {target[1]:.2f})" in ex.readout.value and f"fewest iterations {fewest}" in ex.readout.value
     assert [len(ax.lines) for ax in ex.axes] == n_lines              # artists moved, none added
@@ -64,10 +64,25 @@ def test_the_captions_report_the_joint_limits():
     res = ex.solve_to((-1.0, 2.5))
     free, limited = res["LM"], res["LM in limits"]
     inside = lambda q: bool(np.all((LIMITS[:, 0] <= q) & (q <= LIMITS[:, 1])))
-    assert inside(limited.q) and "limits kept" in ex.captions[2].get_text()
+    assert inside(limited.q) and "limits kept" in ex.captions[2]
     wrapped = (free.q + np.pi) % (2 * np.pi) - np.pi                    # LIMITS span less than a turn
     expected = "limits kept" if inside(wrapped) else "limits broken by"
-    assert expected in ex.captions[0].get_text()
+    assert expected in ex.captions[0]
+
+
+def test_the_results_table_has_a_column_per_panel_and_the_figure_no_text_to_blit():
+    ex = _gallery()
+    ex.solve_to((-1.0, 2.5))
+    table = ex.readout.value[ex.readout.value.index("<table"):]
+    assert table.count("<td") == len(ex.solvers) == len(ex.captions)
+    for name, caption, column in zip(ex.solvers, ex.captions, table.split("<td")[1:]):
+        lines = caption.split("\n")
+        assert lines[0] == f"{name}: {ex.results[name].reason}" and len(lines) == 3
+        assert f">{name}</b>: {ex.results[name].reason}<br>{lines[1]}<br>{lines[2]}</td>" in column
+    assert not [a for a in ex._animated if hasattr(a, "get_text")]     # no text re-rendered on a move
+    ex.solve_to((-1.2, 2.4))                                            # the table follows the new target
+    assert "target (-1.20, 2.40)" in ex.readout.value
+    assert all(f"{c.split(chr(10))[1]}<br>{c.split(chr(10))[2]}</td>" in ex.readout.value for c in ex.captions)
 
 
 def test_limits_are_judged_modulo_whole_turns():
@@ -77,10 +92,10 @@ def test_limits_are_judged_modulo_whole_turns():
                                         history=None, errors=None, reached=arm.fk(q))
     ex.solvers = {"LM": fake, "DLS": fake, "LM in limits": fake}
     ex.solve_to(ARM.fk(q))
-    assert all("limits kept" in c.get_text() for c in ex.captions)
+    assert all("limits kept" in c for c in ex.captions)
     q[1] = 1.5                                                           # 0.5 rad past its upper limit 1
     ex.solve_to(ARM.fk(q))
-    assert "limits broken by 29°" in ex.captions[0].get_text()
+    assert "limits broken by 29°" in ex.captions[0]
 
 
 def test_a_drag_follows_the_mouse_and_stops_at_release():

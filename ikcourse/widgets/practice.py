@@ -1,8 +1,8 @@
 """The explorers of notebook 10, "IK in practice".
 
 * :class:`SolverGallery` — click or drag a target in any panel: every solver (say Newton/LM,
-  CCD, FABRIK and the QP with joint limits) solves it from the same start, and each panel
-  shows its arm and its iteration count side by side.
+  CCD, FABRIK and the QP with joint limits) solves it from the same start; each panel shows
+  its arm, and a table under the panels its result, iterations and joint limits side by side.
 * :class:`SecondaryGainExplorer` — a slider sets the gain k_0 of a null-space secondary task;
   the arm's motion along the path, the primary (tip) error and the secondary objective over
   time follow.
@@ -16,6 +16,7 @@ scratch on a move.
 
 from __future__ import annotations
 
+import html
 from dataclasses import dataclass
 from typing import Callable, Mapping
 
@@ -62,8 +63,11 @@ class SolverGallery(Explorer):
     """Click (or drag) a target: each solver's answer drawn in its own panel, side by side.
 
     Every solver starts from the same ``q0`` for every target, so the iteration counts
-    compare like for like; each panel's caption says whether it converged, in how many
-    iterations, and (with ``bounds``) whether the answer keeps the joint limits.
+    compare like for like; the table under the panels (``readout``) gives each solver's
+    result, iterations, residual and (with ``bounds``) whether the answer keeps the joint
+    limits, one row per panel. The table is HTML, drawn by the browser: text in the figure
+    would cost the canvas about 2.5 ms a line (matplotlib lays out and renders every glyph
+    on every blit), more than the four solvers together.
 
     Parameters
     ----------
@@ -86,7 +90,11 @@ class SolverGallery(Explorer):
         One panel per solver, in the order of ``solvers``.
     results : dict of str to IKResult
         The last solve of every solver.
+    captions : list of str
+        Each solver's row of the table as text (``"LM: converged\n6 iterations, ..."``), in
+        the order of ``solvers``.
     readout : ipywidgets.HTML
+        The target and the table of results.
 
     Examples
     --------
@@ -96,7 +104,7 @@ class SolverGallery(Explorer):
     >>> dls = lambda arm, t, q0: solve(arm, t, q0, method="dls", tol=1e-9, max_iter=100)
     >>> g = SolverGallery(arm, {"LM": lm, "DLS": dls}, [0.3, 0.3, 0.3])
     >>> res = g.solve_to((1.0, 2.0))
-    >>> sorted(res), bool(res["LM"].success), "LM: converged" in g.captions[0].get_text()
+    >>> sorted(res), bool(res["LM"].success), "LM: converged" in g.captions[0]
     (['DLS', 'LM'], True, True)
     """
 
@@ -121,7 +129,8 @@ class SolverGallery(Explorer):
 
         self.figure = make_figure(figsize)
         self.axes = list(np.atleast_1d(self.figure.subplots(1, len(self.solvers), sharex=True, sharey=True)))
-        self.arm_artists, self.targets, self.captions = [], [], []
+        self.arm_artists, self.targets = [], []
+        self.captions: list[str] = []
         for k, (ax, name) in enumerate(zip(self.axes, self.solvers)):
             setup_workspace_axes(ax, arm, margin=0.08)
             draw_workspace(ax, arm, label=None)
@@ -130,11 +139,8 @@ class SolverGallery(Explorer):
             self.arm_artists.append(ArmArtist(ax, arm, q0, color=_PANEL_COLORS[k], linewidth=3.5))
             (marker,) = ax.plot([], [], "*", ms=14, color=COLORS["target"], mec="black", mew=0.7, zorder=6)
             self.targets.append(marker)
-            self.captions.append(ax.text(0.02, 0.98, name, transform=ax.transAxes, va="top", ha="left",
-                                         fontsize=8, family="monospace", zorder=7,
-                                         bbox={"boxstyle": "round", "fc": "white", "ec": "0.7", "alpha": 0.9}))
-            ax.set_title(name, fontsize=10)
-        self.animate(*[a for art in self.arm_artists for a in art.artists], *self.targets, *self.captions)
+            ax.set_title(name, fontsize=10, color=_PANEL_COLORS[k])
+        self.animate(*[a for art in self.arm_artists for a in art.artists], *self.targets)
 
         self.readout = widgets.HTML(layout=widgets.Layout(width="95%"))
         canvas = self.figure.canvas
@@ -153,28 +159,41 @@ class SolverGallery(Explorer):
         xy = as_float_array(xy, "xy", last_dim=2)
         if xy.ndim != 1:
             raise ValueError(f"xy must have shape (2,), got {xy.shape}")
+        rows = []
         for k, (name, solver) in enumerate(self.solvers.items()):
             res = solver(self.arm, xy, self.q0.copy())
             self.results[name] = res
             self.arm_artists[k].update(res.q)
             self.targets[k].set_data([xy[0]], [xy[1]])
-            self.captions[k].set_text(self._caption(name, res))
+            rows.append(self._row(name, res))
+        self.captions = ["\n".join(r) for r in rows]
         best = min(self.results, key=lambda m: (not bool(self.results[m].success), int(self.results[m].iterations)))
         self.readout.value = ("<div style='font-family:monospace;font-size:13px'>"
                               f"target ({xy[0]:.2f}, {xy[1]:.2f}) from θ₀ = ("
                               + ", ".join(f"{np.degrees(v):.0f}°" for v in self.q0) + f"): fewest iterations {best}"
-                              + "</div>")
+                              + self._table(rows) + "</div>")
         self.redraw()
         return dict(self.results)
 
-    def _caption(self, name: str, res: IKResult) -> str:
+    def _row(self, name: str, res: IKResult) -> list[str]:
+        """A solver's result as text: the result, iterations and residual, the joint limits."""
         tip_err = float(res.residual)
-        head = f"{name}: {res.reason}" if res.reason != "converged" else f"{name}: converged"
-        text = f"{head}\n{int(res.iterations)} iterations, ‖F‖ {tip_err:.0e}"
+        row = [f"{name}: {res.reason}", f"{int(res.iterations)} iterations, ‖F‖ {tip_err:.0e}"]
         if self.bounds is not None:
             out = _limit_violation(np.asarray(res.q), self.bounds)
-            text += "\nlimits kept" if out <= 1e-9 else f"\nlimits broken by {np.degrees(out):.0f}°"
-        return text
+            row.append("limits kept" if out <= 1e-9 else f"limits broken by {np.degrees(out):.0f}°")
+        return row
+
+    def _table(self, rows: list[list[str]]) -> str:
+        """The rows as an HTML table, one column per panel (as wide), each headed in its panel's colour."""
+        cell = f"<td style='width:{100 / len(rows):.0f}%;padding:2px 14px 2px 0;vertical-align:top'>"
+        cols = []
+        for k, (name, row) in enumerate(zip(self.solvers, rows)):
+            lines = [html.escape(row[0][len(name) + 2:])] + [html.escape(line) for line in row[1:]]
+            cols.append(f"{cell}<b style='color:{_PANEL_COLORS[k]}'>{html.escape(name)}</b>: "
+                        + "<br>".join(lines) + "</td>")
+        return ("<table style='width:100%;border-collapse:collapse;margin-top:4px'><tr>" + "".join(cols)
+                + "</tr></table>")
 
     # ------------------------------------------------------------------ mouse
     def _on_press(self, event) -> None:
