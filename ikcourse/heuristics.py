@@ -43,12 +43,14 @@ True
 
 from __future__ import annotations
 
+import math
 from typing import Any, Callable
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from ikcourse import seeding as _seeding
+from ikcourse.arm import PlanarArm
 from ikcourse._validate import as_float_array, choice, positive_float, positive_int
 from ikcourse.protocol import require_arm
 from ikcourse.solvers import IKResult, as_bounds, default_reachability
@@ -152,6 +154,134 @@ Sweep = Callable[[Any, np.ndarray, np.ndarray, "tuple[np.ndarray, np.ndarray] | 
 
 #: The heuristic solvers by name: ``iteration(arm, q (K, n), target (K, 2), limits) -> q``.
 HEURISTICS: dict[str, Sweep] = {"ccd": _ccd_sweep, "fabrik": _fabrik_pass}
+
+
+# ---------------------------------------------------------------------------- one problem, plainly
+# For one target most of the batched loop's time is numpy's per-call overhead on arrays of
+# one row (about 0.25 ms a CCD sweep of 3 joints, 0.5 ms a FABRIK pass). The functions below
+# run the same iteration on Python floats: every elementwise operation of the batched code
+# on the same numbers in the same order (Python floats round as numpy's float64 does), the
+# cumulative sums summed from the first term, and every cos, sin and arctan2 computed by the
+# numpy call of the batched code on contiguous arrays, as there (numpy's SIMD loops and its
+# strided ones may round differently). ``tests/test_heuristics.py`` checks the two agree bit
+# for bit on many problems, with and without limits.
+
+def _positions_one(L: list[float], q: list[float]) -> tuple[list[float], list[float]]:
+    """``arm.joint_positions(q)`` of one configuration (a PlanarArm): the joints' x and y, base first."""
+    phi = [q[0]]
+    for v in q[1:]:
+        phi.append(phi[-1] + v)
+    angles = np.array(phi)
+    c, s = np.cos(angles).tolist(), np.sin(angles).tolist()
+    x, y = [0.0, L[0] * c[0]], [0.0, L[0] * s[0]]
+    for i in range(1, len(L)):
+        x.append(x[-1] + L[i] * c[i])
+        y.append(y[-1] + L[i] * s[i])
+    return x, y
+
+
+def _ccd_one(L, q, tgt, lo, hi):
+    """:func:`_ccd_sweep` of one problem (lists; ``lo``/``hi`` None without limits): the new q."""
+    q = list(q)
+    x, y = _positions_one(L, q)
+    tx, ty = x[-1], y[-1]
+    for i in range(len(q) - 1, -1, -1):
+        ax, ay = tx - x[i], ty - y[i]
+        bx, by = tgt[0] - x[i], tgt[1] - y[i]
+        delta = float(np.arctan2(np.array([ax * by - ay * bx]), np.array([ax * bx + ay * by]))[0])
+        if lo is None:
+            q[i] += delta
+        else:
+            clipped = min(max(q[i] + delta, lo[i]), hi[i])
+            delta = clipped - q[i]
+            q[i] = clipped
+        cs = np.array([delta])
+        c, s = float(np.cos(cs)[0]), float(np.sin(cs)[0])
+        tx, ty = x[i] + (c * ax - s * ay), y[i] + (s * ax + c * ay)
+    return q
+
+
+def _unit_one(dx: float, dy: float, fx: float, fy: float) -> tuple[float, float]:
+    """:func:`_unit` of one row."""
+    norm = math.sqrt(dx * dx + dy * dy)
+    return (dx / norm, dy / norm) if norm > 0 else (fx, fy)
+
+
+def _nearest_one(angle: float, reference: float, lower: float, upper: float) -> float:
+    """:func:`nearest_representative` of one angle."""
+    k0 = float(round((reference - angle) / TWO_PI))
+    best, best_score = None, math.inf
+    for j, shift in enumerate((0.0, -1.0, 1.0)):
+        cand = angle + TWO_PI * (k0 + shift)
+        if lower <= cand <= upper and (best is None or abs(cand - reference) < best_score):
+            best, best_score = cand, abs(cand - reference)
+        if j == 0:
+            first = cand
+    return min(max(first if best is None else best, lower), upper)
+
+
+def _fabrik_one(L, q, tgt, lo, hi):
+    """:func:`_fabrik_pass` of one problem (lists; ``lo``/``hi`` None without limits): the new q."""
+    n = len(q)
+    x, y = _positions_one(L, q)
+    old = [((x[i + 1] - x[i]) / L[i], (y[i + 1] - y[i]) / L[i]) for i in range(n)]
+    x[n], y[n] = tgt[0], tgt[1]                          # forward: from the tip to the base
+    for i in range(n - 1, -1, -1):
+        ux, uy = _unit_one(x[i + 1] - x[i], y[i + 1] - y[i], *old[i])
+        x[i], y[i] = x[i + 1] - L[i] * ux, y[i + 1] - L[i] * uy
+    x[0], y[0] = 0.0, 0.0                                # backward: from the base to the tip
+    q_new, phi_prev = [], 0.0
+    for i in range(n):
+        dx, dy = _unit_one(x[i + 1] - x[i], y[i + 1] - y[i], *old[i])
+        d = np.array([[dx, dy]])                         # arctan2 on the columns, strided as there
+        rel = float(np.arctan2(d[:, 1], d[:, 0])[0]) - phi_prev
+        rel = _nearest_one(rel, q[i], -math.inf if lo is None else lo[i], math.inf if hi is None else hi[i])
+        q_new.append(rel)
+        phi_prev = phi_prev + rel
+        p = np.array([phi_prev])
+        x[i + 1] = x[i] + L[i] * float(np.cos(p)[0])
+        y[i + 1] = y[i] + L[i] * float(np.sin(p)[0])
+    return q_new
+
+
+#: The one-problem versions of :data:`HEURISTICS`' iterations.
+_ONE = {_ccd_sweep: _ccd_one, _fabrik_pass: _fabrik_one}
+
+
+def _tip_error_one(L: list[float], q: list[float], tgt: list[float]) -> float:
+    """``‖arm.residual(q, tgt, "position")‖`` of one configuration (a PlanarArm), the same bits."""
+    x, y = _positions_one(L, q)
+    fx, fy = x[-1] - tgt[0], y[-1] - tgt[1]
+    return math.sqrt(fx * fx + fy * fy)
+
+
+def _iterate_one(arm, tgt, q, sweep, tol, max_iter, limits, record, reason):
+    """:func:`_iterate`'s loop for one problem (``q`` (1, n) updated in place), on Python floats."""
+    step = _ONE[sweep]
+    L, t, qs = arm.lengths.tolist(), tgt[0].tolist(), q[0].tolist()
+    lo, hi = (None, None) if limits is None else (limits[0].tolist(), limits[1].tolist())
+    err = _tip_error_one(L, qs, t)
+    history, errors = [qs], [err]
+    for k in range(max_iter + 1):
+        if err <= tol:
+            reason[0] = "converged"
+            break
+        if k == max_iter:
+            break
+        new = step(L, qs, t, lo, hi)
+        change = max(abs(a - b) for a, b in zip(new, qs))
+        if not change > STALL_STEP * (1.0 + max(abs(v) for v in qs)):
+            reason[0] = "stalled"
+            break
+        qs = new
+        err = _tip_error_one(L, qs, t)
+        history.append(qs)
+        errors.append(err)
+    iterations = len(history) - 1
+    q[0] = qs
+    hq = [np.array([h]) for h in history] if record else None
+    he = [np.array([e]) for e in errors] if record else None
+    return np.array([err]), np.array([iterations]), hq, he
 
 
 # ---------------------------------------------------------------------------- the solver
@@ -302,6 +432,9 @@ def _screen_unreachable(arm, tgt, q, tol, limits, reachability, reason) -> np.nd
 def _iterate(arm, tgt, q, sweep, tol, max_iter, limits, record, reason, done):
     """The loop over N problems (``q`` updated in place); finished problems are frozen."""
     N = q.shape[0]
+    if N == 1 and not done[0] and sweep in _ONE and type(arm) is PlanarArm:
+        err, iterations, hq, he = _iterate_one(arm, tgt, q, sweep, tol, max_iter, limits, record, reason)
+        return _limits_reason(q, limits, reason, err, iterations, hq, he)
     err = np.linalg.norm(arm.residual(q, tgt, "position"), axis=-1)
     iterations = np.zeros(N, dtype=int)
     hq = [q.copy()] if record else None
@@ -324,12 +457,17 @@ def _iterate(arm, tgt, q, sweep, tol, max_iter, limits, record, reason, done):
         if record:
             hq.append(q.copy())
             he.append(err.copy())
+    return _limits_reason(q, limits, reason, err, iterations, hq, he)
+
+
+def _limits_reason(q, limits, reason, *results):
+    """A problem that stopped short with a joint on a limit: reason "limits" (in place); ``results`` back."""
     if limits is not None:
         lo, hi = limits
         at = np.any(np.isclose(q, lo, rtol=0, atol=LIMIT_SLACK) | np.isclose(q, hi, rtol=0, atol=LIMIT_SLACK),
                     axis=-1)
         reason[np.isin(reason, ("max_iter", "stalled")) & at] = "limits"
-    return err, iterations, hq, he
+    return results
 
 
 def _pack(q, err, iterations, reason, reached, hq, he, batch, method, tol) -> IKResult:

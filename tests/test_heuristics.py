@@ -47,6 +47,50 @@ def test_one_problem_alone_equals_the_same_problem_in_a_batch(method):
         assert one.history.shape == (one.iterations + 1, 3) and one.errors[-1] == one.residual
 
 
+def _same_result(a, b):
+    for name in ("q", "history", "errors", "reached", "residual", "iterations", "reason", "success"):
+        x, y = np.asarray(getattr(a, name)), np.asarray(getattr(b, name))
+        assert x.shape == y.shape and np.array_equal(x, y), f"{name}: {x} != {y}"
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("lengths, bounds", [
+    ([2.0, 1.0, 1.0], None), ([2.0, 1.0, 1.0], [[-np.pi, np.pi], [-0.2, 2.0], [-1.2, 0.8]]),
+    ([1.0, 0.9, 0.8, 0.7, 0.6, 0.5, 0.4], None), ([0.3, 0.2], [[-1.0, 1.0], [-2.0, 2.0]]),
+    ([1e-3, 2e-3, 5e-4], None)])
+def test_one_problem_on_python_floats_equals_the_batched_loop_bit_for_bit(method, lengths, bounds, monkeypatch):
+    """The plain loop for one target (``heuristics._ONE``) against the numpy loop on the same problem."""
+    from ikcourse import heuristics
+    arm = PlanarArm(lengths)
+    rng = np.random.default_rng(len(lengths) + (bounds is not None))
+    lo = np.full(arm.n, -np.pi) if bounds is None else np.array(bounds)[:, 0]
+    hi = np.full(arm.n, np.pi) if bounds is None else np.array(bounds)[:, 1]
+    q0s = rng.uniform(lo, hi, (40, arm.n))
+    targets = np.concatenate([arm.fk(rng.uniform(-np.pi, np.pi, (30, arm.n))),            # reachable
+                              rng.uniform(-1.2, 1.2, (10, 2)) * arm.scale])               # some not
+    screen = heuristics.default_reachability
+    problems = [(t, q, tol, cap, screen) for t, q, tol, cap in zip(targets, q0s, [1e-9, 1e-12, 1e-6, 1e-9] * 10,
+                                                                   [500, 500, 500, 7] * 10)]
+    straight = np.clip(np.zeros(arm.n), lo, hi)
+    problems += [(arm.fk(straight) * 0.999999, straight, 1e-9, 500, screen),              # near the border
+                 (arm.fk(straight) * 3.0, straight, 1e-9, 500, None)]                    # out of reach, unscreened
+    fast = [solve_heuristic(arm, t, q, method, tol=tol, max_iter=cap, bounds=bounds, reachability=r)
+            for t, q, tol, cap, r in problems]
+    monkeypatch.setattr(heuristics, "_ONE", {})                                         # the numpy loop
+    for (t, q, tol, cap, r), one in zip(problems, fast):
+        _same_result(one, solve_heuristic(arm, t, q, method, tol=tol, max_iter=cap, bounds=bounds, reachability=r))
+    reasons = {str(r.reason) for r in fast}
+    assert {"converged", "unreachable"} <= reasons and reasons & {"stalled", "limits"} and len(reasons) >= 3
+
+
+def test_the_bit_for_bit_comparison_sees_one_ulp():
+    arm = PlanarArm([2.0, 1.0, 1.0])
+    a = ccd(arm, [1.0, 2.0], [0.3, 0.3, 0.3])
+    b = ccd(arm, [1.0, 2.0], [0.3, 0.3, np.nextafter(0.3, 1.0)])
+    with pytest.raises(AssertionError):
+        _same_result(a, b)
+
+
 @pytest.mark.parametrize("method", METHODS)
 def test_unreachable_targets_are_reported_and_get_the_closest_configuration(method):
     arm = PlanarArm([2.0, 1.0])                     # annulus 1 <= r <= 3
