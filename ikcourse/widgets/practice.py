@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import html
 from dataclasses import dataclass
-from typing import Callable, Mapping
+from typing import Callable, Mapping, Sequence
 
 import ipywidgets as widgets
 import numpy as np
@@ -368,7 +368,8 @@ class SecondaryGainExplorer(Explorer):
     0.4
     """
 
-    def __init__(self, arm: PlanarArm, run: Callable[[float], SecondaryRun], *,
+    def __init__(self, arm: PlanarArm,
+                 run: Callable[[float], SecondaryRun] | Callable[[np.ndarray], Sequence[SecondaryRun]], *,
                  gains: tuple[float, float] = (0.0, 5.0), gain: float = 1.0,
                  objective: str = "secondary objective H(θ)", strobe: int = 5,
                  figsize: tuple[float, float] = (11.0, 3.8), batched: bool = False) -> None:
