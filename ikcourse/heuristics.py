@@ -29,6 +29,9 @@ success), ``"max_iter"``, ``"stalled"`` (an iteration changed no joint by more t
 reachability test says no configuration reaches the target: like :func:`ikcourse.solve`, the
 target is not iterated and ``q`` is the configuration that gets closest).
 
+One target on a :class:`~ikcourse.arm.PlanarArm` is iterated as a plain loop on Python floats
+instead of numpy arrays of one row: the same numbers bit for bit, several times faster.
+
 Examples
 --------
 >>> import numpy as np
@@ -162,9 +165,10 @@ HEURISTICS: dict[str, Sweep] = {"ccd": _ccd_sweep, "fabrik": _fabrik_pass}
 # run the same iteration on Python floats: every elementwise operation of the batched code
 # on the same numbers in the same order (Python floats round as numpy's float64 does), the
 # cumulative sums summed from the first term, and every cos, sin and arctan2 computed by the
-# numpy call of the batched code on contiguous arrays, as there (numpy's SIMD loops and its
-# strided ones may round differently). ``tests/test_heuristics.py`` checks the two agree bit
-# for bit on many problems, with and without limits.
+# numpy call of the batched code on arrays laid out as there (contiguous, or the strided
+# columns FABRIK's arctan2 reads: numpy's SIMD loops and its strided ones may round
+# differently). Used for one target on a PlanarArm (:func:`_iterate`); ``tests/test_heuristics.py``
+# checks the two agree bit for bit on many problems, with and without limits.
 
 def _positions_one(L: list[float], q: list[float]) -> tuple[list[float], list[float]]:
     """``arm.joint_positions(q)`` of one configuration (a PlanarArm): the joints' x and y, base first."""

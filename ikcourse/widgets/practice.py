@@ -65,7 +65,7 @@ class SolverGallery(Explorer):
     Every solver starts from the same ``q0`` for every target, so the iteration counts
     compare like for like; the table under the panels (``readout``) gives each solver's
     result, iterations, residual and (with ``bounds``) whether the answer keeps the joint
-    limits, one row per panel. The table is HTML, drawn by the browser: text in the figure
+    limits, one column per panel. The table is HTML, drawn by the browser: text in the figure
     would cost the canvas about 2.5 ms a line (matplotlib lays out and renders every glyph
     on every blit), more than the four solvers together.
 
@@ -91,7 +91,7 @@ class SolverGallery(Explorer):
     results : dict of str to IKResult
         The last solve of every solver.
     captions : list of str
-        Each solver's row of the table as text (``"LM: converged\n6 iterations, ..."``), in
+        Each solver's column of the table as text (``"LM: converged\n6 iterations, ..."``), in
         the order of ``solvers``.
     readout : ipywidgets.HTML
         The target and the table of results.
@@ -447,7 +447,7 @@ class SecondaryGainExplorer(Explorer):
 
     def _run_at(self, gain: float) -> SecondaryRun:
         """The run of ``gain``: looked up when the runs of the slider's steps were made at once
-        (a value within 1e-9 of a step's span of one), else run now."""
+        (a value within 1e-9 step widths of a step counts as that step), else run now."""
         if self._step_runs is not None:
             i = int(np.clip(np.rint((gain - self.steps[0]) / (self.steps[1] - self.steps[0])), 0, SLIDER_STEPS))
             if abs(gain - self.steps[i]) <= 1e-9 * (self.steps[1] - self.steps[0]):
