@@ -186,7 +186,8 @@ class SolverGallery(Explorer):
 
     def _table(self, rows: list[list[str]]) -> str:
         """The rows as an HTML table, one column per panel (as wide), each headed in its panel's colour."""
-        cell = f"<td style='width:{100 / len(rows):.0f}%;padding:2px 14px 2px 0;vertical-align:top'>"
+        cell = (f"<td style='width:{100 / len(rows):.0f}%;padding:2px 10px 2px 0;vertical-align:top;"
+                "white-space:nowrap;line-height:1.35'>")
         cols = []
         for k, (name, row) in enumerate(zip(self.solvers, rows)):
             lines = [html.escape(row[0][len(name) + 2:])] + [html.escape(line) for line in row[1:]]
