@@ -635,8 +635,8 @@ def follow_diffik_gains(arm: Any, waypoints: ArrayLike, q0: ArrayLike, t: ArrayL
     >>> t = np.linspace(0.0, 2.0, 101)
     >>> xs = np.repeat(arm.fk(q0)[None], t.size, axis=0)
     >>> runs = follow_diffik_gains(arm, xs, q0, t, [0.0, 1.0], secondary="manipulability")
-    >>> [r.objective[-1].round(3) for r in runs]
-    [np.float64(3.438), np.float64(3.892)]
+    >>> [round(float(r.objective[-1]), 3) for r in runs]          # k_s = 0 keeps w, k_s = 1 raises it
+    [3.438, 3.892]
     >>> one = follow_diffik(arm, xs, q0, t, "ignore", secondary="manipulability", secondary_gain=1.0)
     >>> bool(np.array_equal(runs[1].q, one.q))
     True
