@@ -1,8 +1,8 @@
 """The explorers of notebook 10, "IK in practice".
 
 * :class:`SolverGallery` — click or drag a target in any panel: every solver (say Newton/LM,
-  CCD, FABRIK and the QP with joint limits) solves it from the same start, and each panel
-  shows its arm and its iteration count side by side.
+  CCD, FABRIK and the QP with joint limits) solves it from the same start; each panel shows
+  its arm, and a table under the panels its result, iterations and joint limits side by side.
 * :class:`SecondaryGainExplorer` — a slider sets the gain k_0 of a null-space secondary task;
   the arm's motion along the path, the primary (tip) error and the secondary objective over
   time follow.
@@ -16,8 +16,9 @@ scratch on a move.
 
 from __future__ import annotations
 
+import html
 from dataclasses import dataclass
-from typing import Callable, Mapping
+from typing import Callable, Mapping, Sequence
 
 import ipywidgets as widgets
 import numpy as np
@@ -30,7 +31,7 @@ from ikcourse.plotting import COLORS, ArmArtist, draw_workspace, setup_workspace
 from ikcourse.solvers import IKResult
 from ikcourse.widgets.base import Explorer, make_figure
 
-__all__ = ["SecondaryGainExplorer", "SecondaryRun", "SolverGallery", "qp_solver"]
+__all__ = ["SLIDER_STEPS", "SecondaryGainExplorer", "SecondaryRun", "SolverGallery", "qp_solver"]
 
 #: A solver of the gallery: ``solver(arm, target (2,), q0 (n,)) -> IKResult``.
 Solver = Callable[[PlanarArm, np.ndarray, np.ndarray], IKResult]
@@ -62,8 +63,11 @@ class SolverGallery(Explorer):
     """Click (or drag) a target: each solver's answer drawn in its own panel, side by side.
 
     Every solver starts from the same ``q0`` for every target, so the iteration counts
-    compare like for like; each panel's caption says whether it converged, in how many
-    iterations, and (with ``bounds``) whether the answer keeps the joint limits.
+    compare like for like; the table under the panels (``readout``) gives each solver's
+    result, iterations, residual and (with ``bounds``) whether the answer keeps the joint
+    limits, one column per panel. The table is HTML, drawn by the browser: text in the figure
+    would cost the canvas about 2.5 ms a line (matplotlib lays out and renders every glyph
+    on every blit), more than the four solvers together.
 
     Parameters
     ----------
@@ -86,7 +90,11 @@ class SolverGallery(Explorer):
         One panel per solver, in the order of ``solvers``.
     results : dict of str to IKResult
         The last solve of every solver.
+    captions : list of str
+        Each solver's column of the table as text (``"LM: converged\n6 iterations, ..."``), in
+        the order of ``solvers``.
     readout : ipywidgets.HTML
+        The target and the table of results.
 
     Examples
     --------
@@ -96,7 +104,7 @@ class SolverGallery(Explorer):
     >>> dls = lambda arm, t, q0: solve(arm, t, q0, method="dls", tol=1e-9, max_iter=100)
     >>> g = SolverGallery(arm, {"LM": lm, "DLS": dls}, [0.3, 0.3, 0.3])
     >>> res = g.solve_to((1.0, 2.0))
-    >>> sorted(res), bool(res["LM"].success), "LM: converged" in g.captions[0].get_text()
+    >>> sorted(res), bool(res["LM"].success), "LM: converged" in g.captions[0]
     (['DLS', 'LM'], True, True)
     """
 
@@ -121,7 +129,8 @@ class SolverGallery(Explorer):
 
         self.figure = make_figure(figsize)
         self.axes = list(np.atleast_1d(self.figure.subplots(1, len(self.solvers), sharex=True, sharey=True)))
-        self.arm_artists, self.targets, self.captions = [], [], []
+        self.arm_artists, self.targets = [], []
+        self.captions: list[str] = []
         for k, (ax, name) in enumerate(zip(self.axes, self.solvers)):
             setup_workspace_axes(ax, arm, margin=0.08)
             draw_workspace(ax, arm, label=None)
@@ -130,11 +139,8 @@ class SolverGallery(Explorer):
             self.arm_artists.append(ArmArtist(ax, arm, q0, color=_PANEL_COLORS[k], linewidth=3.5))
             (marker,) = ax.plot([], [], "*", ms=14, color=COLORS["target"], mec="black", mew=0.7, zorder=6)
             self.targets.append(marker)
-            self.captions.append(ax.text(0.02, 0.98, name, transform=ax.transAxes, va="top", ha="left",
-                                         fontsize=8, family="monospace", zorder=7,
-                                         bbox={"boxstyle": "round", "fc": "white", "ec": "0.7", "alpha": 0.9}))
-            ax.set_title(name, fontsize=10)
-        self.animate(*[a for art in self.arm_artists for a in art.artists], *self.targets, *self.captions)
+            ax.set_title(name, fontsize=10, color=_PANEL_COLORS[k])
+        self.animate(*[a for art in self.arm_artists for a in art.artists], *self.targets)
 
         self.readout = widgets.HTML(layout=widgets.Layout(width="95%"))
         canvas = self.figure.canvas
@@ -153,28 +159,42 @@ class SolverGallery(Explorer):
         xy = as_float_array(xy, "xy", last_dim=2)
         if xy.ndim != 1:
             raise ValueError(f"xy must have shape (2,), got {xy.shape}")
+        rows = []
         for k, (name, solver) in enumerate(self.solvers.items()):
             res = solver(self.arm, xy, self.q0.copy())
             self.results[name] = res
             self.arm_artists[k].update(res.q)
             self.targets[k].set_data([xy[0]], [xy[1]])
-            self.captions[k].set_text(self._caption(name, res))
+            rows.append(self._row(name, res))
+        self.captions = ["\n".join(r) for r in rows]
         best = min(self.results, key=lambda m: (not bool(self.results[m].success), int(self.results[m].iterations)))
         self.readout.value = ("<div style='font-family:monospace;font-size:13px'>"
                               f"target ({xy[0]:.2f}, {xy[1]:.2f}) from θ₀ = ("
                               + ", ".join(f"{np.degrees(v):.0f}°" for v in self.q0) + f"): fewest iterations {best}"
-                              + "</div>")
+                              + self._table(rows) + "</div>")
         self.redraw()
         return dict(self.results)
 
-    def _caption(self, name: str, res: IKResult) -> str:
+    def _row(self, name: str, res: IKResult) -> list[str]:
+        """A solver's result as text: the result, iterations and residual, the joint limits."""
         tip_err = float(res.residual)
-        head = f"{name}: {res.reason}" if res.reason != "converged" else f"{name}: converged"
-        text = f"{head}\n{int(res.iterations)} iterations, ‖F‖ {tip_err:.0e}"
+        row = [f"{name}: {res.reason}", f"{int(res.iterations)} iterations, ‖F‖ {tip_err:.0e}"]
         if self.bounds is not None:
             out = _limit_violation(np.asarray(res.q), self.bounds)
-            text += "\nlimits kept" if out <= 1e-9 else f"\nlimits broken by {np.degrees(out):.0f}°"
-        return text
+            row.append("limits kept" if out <= 1e-9 else f"limits broken by {np.degrees(out):.0f}°")
+        return row
+
+    def _table(self, rows: list[list[str]]) -> str:
+        """The rows as an HTML table, one column per panel (as wide), each headed in its panel's colour."""
+        cell = (f"<td style='width:{100 / len(rows):.0f}%;padding:2px 10px 2px 0;vertical-align:top;"
+                "white-space:nowrap;line-height:1.35'>")
+        cols = []
+        for k, (name, row) in enumerate(zip(self.solvers, rows)):
+            lines = [html.escape(row[0][len(name) + 2:])] + [html.escape(line) for line in row[1:]]
+            cols.append(f"{cell}<b style='color:{_PANEL_COLORS[k]}'>{html.escape(name)}</b>: "
+                        + "<br>".join(lines) + "</td>")
+        return ("<table style='width:100%;border-collapse:collapse;margin-top:4px'><tr>" + "".join(cols)
+                + "</tr></table>")
 
     # ------------------------------------------------------------------ mouse
     def _on_press(self, event) -> None:
@@ -286,6 +306,8 @@ class SecondaryRun:
 
 
 _ERROR_FLOOR = 1e-16
+#: Steps of the k₀ slider of :class:`SecondaryGainExplorer` (its values: ``linspace(low, high, 51)``).
+SLIDER_STEPS = 50
 
 
 class SecondaryGainExplorer(Explorer):
@@ -299,9 +321,10 @@ class SecondaryGainExplorer(Explorer):
     ----------
     arm : PlanarArm
     run : callable
-        ``run(k_0) -> SecondaryRun``.
+        ``run(k_0) -> SecondaryRun``, called on every slider release; or, with ``batched``,
+        ``run(gains) -> sequence of SecondaryRun`` for an array of gains (G,).
     gains : (float, float)
-        Slider range of k_0 (≥ 0).
+        Slider range of k_0 (≥ 0). The slider has :data:`SLIDER_STEPS` steps.
     gain : float
         Initial k_0.
     objective : str
@@ -309,12 +332,19 @@ class SecondaryGainExplorer(Explorer):
     strobe : int
         How many arms are drawn along the run.
     figsize : (float, float)
+    batched : bool
+        ``run`` takes an array of gains: it is called once, at construction, for every value
+        the slider can take (e.g. on :func:`ikcourse.diffik.follow_diffik_gains`, which steps
+        the runs together), and a slider move then only draws the run of its value. A value
+        off the slider's steps (set from code) is run on its own, ``run([k_0])[0]``.
 
     Attributes
     ----------
     slider : ipywidgets.FloatSlider
     current : SecondaryRun
     readout : ipywidgets.HTML
+    steps : numpy.ndarray, shape (SLIDER_STEPS + 1,)
+        The slider's values ``linspace(low, high, SLIDER_STEPS + 1)``.
 
     Examples
     --------
@@ -329,12 +359,21 @@ class SecondaryGainExplorer(Explorer):
     >>> ex.slider.value = 2.0
     >>> float(ex.secondary_line.get_ydata()[-1])
     2.0
+
+    Batched: every slider value's run made at once, at construction.
+
+    >>> runs = lambda ks: [run(k) for k in ks]       # a real one steps the runs together
+    >>> ex = SecondaryGainExplorer(arm, runs, gains=(0.0, 2.0), gain=1.0, objective="H", batched=True)
+    >>> ex.slider.value = 0.4
+    >>> float(ex.secondary_line.get_ydata()[-1])
+    0.4
     """
 
-    def __init__(self, arm: PlanarArm, run: Callable[[float], SecondaryRun], *,
+    def __init__(self, arm: PlanarArm,
+                 run: Callable[[float], SecondaryRun] | Callable[[np.ndarray], Sequence[SecondaryRun]], *,
                  gains: tuple[float, float] = (0.0, 5.0), gain: float = 1.0,
                  objective: str = "secondary objective H(θ)", strobe: int = 5,
-                 figsize: tuple[float, float] = (11.0, 3.8)) -> None:
+                 figsize: tuple[float, float] = (11.0, 3.8), batched: bool = False) -> None:
         if not isinstance(arm, PlanarArm):
             raise ValueError(f"arm must be a PlanarArm, got {arm!r}")
         if not callable(run):
@@ -348,12 +387,18 @@ class SecondaryGainExplorer(Explorer):
             raise ValueError(f"gain must lie in gains {gains!r}, got {gain!r}")
         if not isinstance(strobe, int) or strobe < 2:
             raise ValueError(f"strobe must be an integer >= 2, got {strobe!r}")
-        self.arm, self.run = arm, run
+        if not isinstance(batched, bool):
+            raise ValueError(f"batched must be True or False, got {batched!r}")
+        self.arm, self.run, self.batched = arm, run, batched
+        self.steps = np.linspace(lo, hi, SLIDER_STEPS + 1)
+        self._step_runs: list[SecondaryRun] | None = None
+        if batched:
+            self._step_runs = self._run_many(self.steps)
         self.figure = make_figure(figsize)
         self.ax_arm, self.ax_err, self.ax_sec = self.figure.subplots(1, 3, width_ratios=(1.0, 1.0, 1.0))
         # axis limits fixed from the two ends of the slider, so a move only blits
-        ends = [self._checked(run(g)) for g in (lo, hi)]
-        first = self._checked(run(gain))
+        ends = [self._run_at(g) for g in (lo, hi)]
+        first = self._run_at(gain)
         self._fixed_limits(ends + [first])
 
         setup_workspace_axes(self.ax_arm, arm, margin=0.08)
@@ -378,7 +423,7 @@ class SecondaryGainExplorer(Explorer):
         self.animate(*[a for art in self.strobe for a in art.artists], self.tip_path, self.error_line,
                      self.secondary_line)
 
-        self.slider = widgets.FloatSlider(value=gain, min=lo, max=hi, step=(hi - lo) / 50, description="k₀",
+        self.slider = widgets.FloatSlider(value=gain, min=lo, max=hi, step=(hi - lo) / SLIDER_STEPS, description="k₀",
                                           readout_format=".2f", continuous_update=False,
                                           layout=widgets.Layout(width="360px"))
         self.readout = widgets.HTML(layout=widgets.Layout(width="480px"))
@@ -394,6 +439,23 @@ class SecondaryGainExplorer(Explorer):
             raise ValueError(f"run(gain) must return a SecondaryRun, got {type(run).__name__}")
         return run
 
+    def _run_many(self, gains: np.ndarray) -> list[SecondaryRun]:
+        """``run(gains)`` of a batched ``run``, checked: one SecondaryRun per gain."""
+        runs = self.run(gains.copy())
+        if not hasattr(runs, "__len__") or len(runs) != gains.size:
+            raise ValueError(f"run(gains) must return one SecondaryRun per gain ({gains.size}), got {runs!r:.80}")
+        return [self._checked(r) for r in runs]
+
+    def _run_at(self, gain: float) -> SecondaryRun:
+        """The run of ``gain``: looked up when the runs of the slider's steps were made at once
+        (a value within 1e-9 step widths of a step counts as that step), else run now."""
+        if self._step_runs is not None:
+            i = int(np.clip(np.rint((gain - self.steps[0]) / (self.steps[1] - self.steps[0])), 0, SLIDER_STEPS))
+            if abs(gain - self.steps[i]) <= 1e-9 * (self.steps[1] - self.steps[0]):
+                return self._step_runs[i]
+            return self._run_many(np.array([gain]))[0]
+        return self._checked(self.run(gain))
+
     def _fixed_limits(self, runs: list[SecondaryRun]) -> None:
         t = np.concatenate([r.t for r in runs])
         err = np.maximum(np.concatenate([r.primary_error for r in runs]), _ERROR_FLOOR)
@@ -405,7 +467,7 @@ class SecondaryGainExplorer(Explorer):
         self.ax_sec.set_ylim(sec.min() - pad, sec.max() + pad)
 
     def _on_change(self, change=None) -> None:
-        self._show(self._checked(self.run(float(self.slider.value))))
+        self._show(self._run_at(float(self.slider.value)))
 
     def _update(self) -> None:
         self._on_change()
