@@ -584,15 +584,7 @@ def follow_diffik(arm: Any, waypoints: ArrayLike, q0: ArrayLike, t: ArrayLike,
             g = np.zeros(n) if grad is None else k_s * grad
             if strategy == "nullspace":
                 g = g + k_a * joint_centring(q, bounds)[1]
-            qdot = _nullspace_core(J, v, g, lam)
-            if strategy == "clip":
-                if vmax is not None:
-                    qdot = np.clip(qdot, -vmax, vmax)
-                q_new = q + qdot * dt[k]
-                if limits is not None:
-                    q_new = np.clip(q_new, limits[0], limits[1])
-            else:
-                q_new = q + qdot * dt[k]
+            q_new = _advance(q, _nullspace_core(J, v, g, lam), dt[k], strategy, vmax, limits)
         rates.append((q_new - q) / dt[k])
         q = q_new
         qs.append(q)
@@ -678,21 +670,25 @@ def follow_diffik_gains(arm: Any, waypoints: ArrayLike, q0: ArrayLike, t: ArrayL
             g[on] = ks[on, None] * grad
         if strategy == "nullspace":
             g = g + k_a * joint_centring(Q, bounds)[1]
-        qdot = _nullspace_rows(J, v, g, lam, P)
-        if strategy == "clip":
-            if vmax is not None:
-                qdot = np.clip(qdot, -vmax, vmax)
-            Q_new = Q + qdot * dt[k]
-            if limits is not None:
-                Q_new = np.clip(Q_new, limits[0], limits[1])
-        else:
-            Q_new = Q + qdot * dt[k]
+        Q_new = _advance(Q, _nullspace_rows(J, v, g, lam, P), dt[k], strategy, vmax, limits)
         rates.append((Q_new - Q) / dt[k])
         Q = Q_new
         qs.append(Q)
     Qs, R = np.stack(qs, axis=1), np.stack(rates, axis=1)   # (G, K+1, n), (G, K, n)
     return [_pack_follow(arm, Qs[i], R[i], xs, t, task, strategy, lam, secondary, float(ks[i]), limits, vmax,
                          bounds) for i in range(G)]
+
+
+def _advance(q: np.ndarray, qdot: np.ndarray, dt: float, strategy: str, vmax: np.ndarray | None,
+             limits: tuple[np.ndarray, np.ndarray] | None) -> np.ndarray:
+    """One explicit step ``q + θ̇ Δt`` of the non-QP strategies; ``"clip"`` first caps the rates at
+    ``vmax`` and then the joints at the limits (q and θ̇ of one problem or of a row per problem)."""
+    if strategy != "clip":
+        return q + qdot * dt
+    if vmax is not None:
+        qdot = np.clip(qdot, -vmax, vmax)
+    q_new = q + qdot * dt
+    return q_new if limits is None else np.clip(q_new, limits[0], limits[1])
 
 
 def _nullspace_rows(J: np.ndarray, v: np.ndarray, secondary: np.ndarray, lam: float,
