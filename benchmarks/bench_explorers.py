@@ -1,6 +1,7 @@
 """Every explorer's slider (or click) callback against a naive full redraw of the same figure.
 
-Run: ``.venv/bin/python benchmarks/bench_explorers.py [--repeat N]`` (or ``tools/course.py bench``);
+Run: ``.venv/bin/python benchmarks/bench_explorers.py [--repeat N] [--only NAME]`` (or
+``tools/course.py bench``);
 about two minutes on 2 quiet cores (the full draws take most of it).
 
 Every explorer of the ten notebooks (the twelve classes in ``ikcourse/widgets/``; sixteen moves)
@@ -184,17 +185,22 @@ def measure(make, make_move, repeat: int) -> tuple[float, float, float, bool]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=40, help="moves and full draws timed per explorer")
+    parser.add_argument("--only", metavar="TEXT", default="",
+                        help="only the explorers whose name contains TEXT (e.g. damping)")
     args = parser.parse_args()
+    chosen = [case for case in cases() if args.only in case[0]]
+    if not chosen:
+        parser.error(f"no explorer's name contains {args.only!r}")
     print(f"explorer callbacks, median of {args.repeat} (ms); goal: ≤ {GOAL_MS:g} ms and ≤ {GOAL_RATIO:g} x full draw")
     print(f"{'explorer':<16} {'nb':>2}  {'control':<19} {'build':>7} {'callback':>8} {'full draw':>9} {'ratio':>6}  blit  goal")
     met_all = True
-    for name, nb, what, make, make_move in cases():
+    for name, nb, what, make, make_move in chosen:
         build, cb, naive, blitted = measure(make, make_move, args.repeat)
         met = cb <= GOAL_MS and cb <= GOAL_RATIO * naive
         met_all &= met
         print(f"{name:<16} {nb:>2}  {what:<19} {build:7.0f} {cb:8.2f} {naive:9.2f} {cb / naive:6.2f}  "
               f"{'yes' if blitted else 'no ':<4}  {'met' if met else 'NOT met'}", flush=True)
-    print(f"all callbacks: goal {'met' if met_all else 'NOT met'}")
+    print(f"{'all' if len(chosen) == len(cases()) else 'these'} callbacks: goal {'met' if met_all else 'NOT met'}")
 
 
 if __name__ == "__main__":

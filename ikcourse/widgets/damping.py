@@ -221,6 +221,50 @@ def solve_one(arm: PlanarArm, target: np.ndarray, q0: np.ndarray, method: str, *
     return run
 
 
+def _lu_solve_floats(A: list, b: list) -> list:
+    """:func:`ikcourse.methods._lu_solve_small` for one system of size 1, 2 or 3 on Python
+    floats: the same operations in the same order (each rounds alike), so the same bits as
+    ``np.linalg.solve``; raises ZeroDivisionError where a pivot is exactly 0 (numpy's would give
+    a result that is not finite)."""
+    s = len(b)
+    if s == 1:
+        return [b[0] / A[0][0]]
+    if s == 2:
+        c0, c1 = A[0][0], A[1][0]
+        s0 = abs(c1) > abs(c0)                              # rows exchanged
+        u00, o = (c1, c0) if s0 else (c0, c1)
+        l10 = o * (1.0 / u00)
+        u01 = A[1][1] if s0 else A[0][1]
+        u11 = (A[0][1] if s0 else A[1][1]) - l10 * u01
+        f0, f1 = (b[1], b[0]) if s0 else (b[0], b[1])
+        x1 = (f1 - f0 * l10) / u11
+        return [(f0 - x1 * u01) / u00, x1]
+    # s == 3: methods._lu_solve3 on the augmented rows [A | b]
+    M = [A[0] + [b[0]], A[1] + [b[1]], A[2] + [b[2]]]
+    m0, m1, m2 = abs(M[0][0]), abs(M[1][0]), abs(M[2][0])
+    top = math.nan if (m0 != m0 or m1 != m1) else (m0 if m0 >= m1 else m1)    # np.maximum
+    p2 = m2 > top
+    p1 = m1 > m0 and not p2
+    R0 = M[2] if p2 else (M[1] if p1 else M[0])
+    u00, u01, u02, f0 = R0
+    r00 = 1.0 / u00
+    W = []
+    for swap, row in ((p1, M[1]), (p2, M[2])):
+        B = M[0] if swap else row
+        lm = B[0] * r00
+        W.append((B[1] - lm * u01, B[2], lm * u02, B[3] - lm * f0))
+    q = abs(W[1][0]) > abs(W[0][0])
+    P, O = (W[1], W[0]) if q else (W[0], W[1])
+    u11, t1, s1, y1 = P
+    o, t2, s2, f2 = O
+    l21 = o * (1.0 / u11)
+    u12 = t1 - s1
+    u22 = t2 - (s2 + l21 * u12)
+    x2 = (f2 - y1 * l21) / u22
+    x1 = (y1 - x2 * u12) / u11
+    return [((f0 - x2 * u02) - x1 * u01) / u00, x1, x2]
+
+
 def _plain_run(arm, target, q0, method, tol, max_iter, damping) -> IKResult | None:
     """The loop of :func:`solve_one`; None where it leaves the common case."""
     target, q0 = np.asarray(target, dtype=float), np.asarray(q0, dtype=float)
@@ -240,9 +284,10 @@ def _plain_run(arm, target, q0, method, tol, max_iter, damping) -> IKResult | No
     L = arm.lengths.tolist()
     t = target.tolist()
     q = q0.tolist()
+    wide, s = m <= n, min(m, n)
 
     def fused(q):
-        """arm._fused for one configuration: F (1, m) and J (1, m, n), the same bits."""
+        """arm._fused for one configuration: F (m,) and the rows of J (m x n), the same bits."""
         phi = [q[0]]
         for i in range(1, n):
             phi.append(phi[-1] + q[i])
@@ -260,54 +305,58 @@ def _plain_run(arm, target, q0, method, tol, max_iter, damping) -> IKResult | No
         bx[n - 1], by[n - 1] = lx[n - 1], ly[n - 1]
         for i in range(n - 2, -1, -1):
             bx[i], by[i] = bx[i + 1] + lx[i], by[i + 1] + ly[i]
-        rows = [[0.0 - v for v in by], bx] + ([[1.0] * n] if m == 3 else [])
-        return F, np.array([F]), np.array([rows])
+        return F, [[0.0 - v for v in by], bx] + ([[1.0] * n] if m == 3 else [])
+
+    def dot(u, v):                      # a sum of products from the first (a matmul's, _gram's)
+        acc = u[0] * v[0]
+        for i in range(1, len(u)):
+            acc = acc + u[i] * v[i]
+        return acc
 
     def norm(v):                        # _row_norm of one row: squares summed from the first
-        acc = v[0] * v[0]
-        for x in v[1:]:
-            acc = acc + x * x
-        return math.sqrt(acc)
+        return math.sqrt(dot(v, v))
 
-    F, Fa, J = fused(q)
+    F, J = fused(q)
     err = norm(F)
     history, errors = [q], [err]
     reason, k = "max_iter", 0
-    with np.errstate(all="ignore"):
+    try:
         for k in range(max_iter + 1):
             if err <= tol:
                 reason = "converged"
                 break
             if k == max_iter:
                 break
+            cols = [list(col) for col in zip(*J)]             # the n columns of J (Jᵀ's rows)
+            g = [dot(col, F) for col in cols]                 # JᵀF
             if method == "dls":                             # methods.damped_step, K = 1
-                Jt = np.swapaxes(J, -1, -2)
-                A = _gram(J, m <= n).transpose(2, 0, 1).copy()
-                A += 0.0
-                for i in range(min(m, n)):
-                    A[0, i, i] += lam2
-                rhs = Fa[..., None] if m <= n else Jt @ Fa[..., None]
-                try:
-                    y = np.linalg.solve(A, rhs)
-                except np.linalg.LinAlgError:
-                    return None
-                h = ((Jt @ y)[..., 0] if m <= n else y[..., 0])[0].tolist()
+                R = J if wide else cols                     # _gram(J, wide): R Rᵀ, + 0.0, + λ² I
+                A = [[dot(R[i], R[j]) + 0.0 for j in range(s)] for i in range(s)]
+                for i in range(s):
+                    A[i][i] = A[i][i] + lam2
+                y = _lu_solve_floats(A, F if wide else g)
+                h = [dot(col, y) for col in cols] if wide else y
             else:                                           # methods.pinv_step, K = 1
-                P = np.linalg.pinv(J, rcond=rcond)
-                h = np.einsum("knm,km->kn", P, Fa)[0].tolist()
-            g = np.einsum("kmn,km->kn", J, Fa)[0].tolist()
-            frob = math.sqrt(float(np.einsum("kij,kij->k", J, J)[0]))
+                Ja = np.array([J])
+                P = np.linalg.pinv(Ja, rcond=rcond)
+                h = np.einsum("knm,km->kn", P, np.array([F]))[0].tolist()
             r = rcond if method == "dls" else GRADIENT_RCOND    # pinv tests descent at this one
-            no_descent = norm(g) <= r * frob * err and err > 0
-            if no_descent or not all(map(math.isfinite, h)):
+            gn, bound = norm(g), r * math.sqrt(sum(dot(row, row) for row in J)) * err
+            if not abs(gn - bound) > 1e-12 * bound:          # near the line: numpy's own sums
+                Ja, Fa = np.array([J]), np.array([F])
+                gn = norm(np.einsum("kmn,km->kn", Ja, Fa)[0].tolist())
+                bound = r * math.sqrt(float(np.einsum("kij,kij->k", Ja, Ja)[0])) * err
+            if (gn <= bound and err > 0) or not all(map(math.isfinite, h)):
                 return None                                 # singular: solve's care
             if norm(h) <= STALL_STEP * (1.0 + norm(q)):
                 return None                                 # stalled: solve's care
             q = [q[i] - h[i] for i in range(n)]
-            F, Fa, J = fused(q)
+            F, J = fused(q)
             err = norm(F)
             history.append(q)
             errors.append(err)
+    except (ZeroDivisionError, OverflowError):              # an exact zero pivot: solve's care
+        return None
     return IKResult(q=np.array(q), success=reason == "converged", iterations=k, residual=err,
                     reason=reason, history=np.array(history), errors=np.array(errors),
                     reached=np.array([t[i] + F[i] for i in range(m)]), attempts=1,
