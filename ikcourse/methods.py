@@ -467,6 +467,79 @@ def _gram(J: np.ndarray, wide: bool, out: np.ndarray | None = None) -> np.ndarra
     return out
 
 
+def _ldl_solve(G: np.ndarray, lam2: np.ndarray | float, b: np.ndarray) -> np.ndarray:
+    """Solve ``(G + λ² I) y = b`` for K symmetric s x s systems, s ≤ 3: G (s, s, K) of which
+    only the upper triangle is read, λ² (K,) or a float, b (s, K); returns y (s, K).
+
+    Gaussian elimination without pivoting, symmetric (LDLᵀ): for λ > 0 a damped matrix is
+    positive definite, where no pivoting is needed for stability. Element by element over the
+    K systems, a dozen vector operations for 3 x 3 (a third of partial pivoting's cost), and
+    the same operations in the same order as :func:`_ldl_solve_floats`, so a problem's bits
+    do not depend on its batch. Where a pivot is 0 (λ² lost next to ‖J‖², or λ = 0 and J
+    rank-deficient) y is not finite. Call it inside ``np.errstate(all="ignore")``.
+    """
+    s = b.shape[0]
+    a00 = G[0, 0] + lam2
+    if s == 1:
+        return (b[0] / a00)[None]
+    a01 = G[0, 1] + 0.0                           # (+ 0.0: no -0.0 from an empty row)
+    l10 = a01 / a00
+    z1 = b[1] - l10 * b[0]
+    y = np.empty((s, a00.shape[0]))
+    if s == 2:
+        d1 = (G[1, 1] + lam2) - l10 * a01
+        np.divide(z1, d1, out=y[1])
+        np.divide(b[0] - a01 * y[1], a00, out=y[0])
+        return y
+    a02, a12 = G[0, 2] + 0.0, G[1, 2] + 0.0
+    l20 = a02 / a00
+    d1 = (G[1, 1] + lam2) - l10 * a01
+    u12 = a12 - l10 * a02
+    l21 = u12 / d1
+    d2 = ((G[2, 2] + lam2) - l20 * a02) - l21 * u12
+    z2 = (b[2] - l20 * b[0]) - l21 * z1
+    np.divide(z2, d2, out=y[2])
+    np.divide(z1 - u12 * y[2], d1, out=y[1])
+    np.divide((b[0] - a01 * y[1]) - a02 * y[2], a00, out=y[0])
+    return y
+
+
+def _ldl_solve_floats(G: list, lam2: float, b: list) -> list:
+    """:func:`_ldl_solve` for one system on Python floats (G s x s nested lists, b s floats):
+    the same operations in the same order, each rounding alike, so the same bits. Raises
+    ZeroDivisionError where a pivot is exactly 0 (the array version's result is not finite).
+
+    Examples
+    --------
+    >>> _ldl_solve_floats([[4.0, 2.0], [2.0, 3.0]], 0.0, [2.0, 1.0])
+    [0.5, 0.0]
+    """
+    s = len(b)
+    a00 = G[0][0] + lam2
+    if s == 1:
+        return [b[0] / a00]
+    a01 = G[0][1] + 0.0
+    l10 = a01 / a00
+    z1 = b[1] - l10 * b[0]
+    if s == 2:
+        y1 = z1 / ((G[1][1] + lam2) - l10 * a01)
+        return [(b[0] - a01 * y1) / a00, y1]
+    a02, a12 = G[0][2] + 0.0, G[1][2] + 0.0
+    l20 = a02 / a00
+    d1 = (G[1][1] + lam2) - l10 * a01
+    u12 = a12 - l10 * a02
+    l21 = u12 / d1
+    d2 = ((G[2][2] + lam2) - l20 * a02) - l21 * u12
+    y2 = ((b[2] - l20 * b[0]) - l21 * z1) / d2
+    y1 = (z1 - u12 * y2) / d1
+    return [((b[0] - a01 * y1) - a02 * y2) / a00, y1, y2]
+
+
+#: below this many problems :func:`_damped_solve` solves 1 x 1 to 3 x 3 systems one by one on
+#: Python floats (:func:`_ldl_solve_floats`: the same bits, without the vector operations' setup)
+_LDL_FLOATS = 4
+
+
 def _damped_solve(J: np.ndarray, F: np.ndarray, lam: np.ndarray) -> np.ndarray:
     """The damped solve for K problems; NaN rows where a matrix is singular (never raises).
     Call it inside ``np.errstate(all="ignore")``."""
@@ -474,26 +547,24 @@ def _damped_solve(J: np.ndarray, F: np.ndarray, lam: np.ndarray) -> np.ndarray:
     lam2 = lam ** 2
     Jt = np.swapaxes(J, -1, -2)
     s = min(m, n)
-    # J Jᵀ + λ² I (or Jᵀ J + λ² I): λ² added on the diagonal, 0.0 elsewhere (as the sum
-    # with λ² · np.eye would: the same bits, without forming that K x s x s array)
-    if 0 < s <= _SMALL and K >= _SMALL_BATCH[s]:
-        # LAPACK's arithmetic element by element (the same bits); not finite where singular.
-        # The augmented rows [A + 0.0 | rhs], rows and columns first, for _lu_solve3
-        if s == 3:
-            M = np.empty((3, 4, K))
-            _gram(J, m <= n, out=M[:, :3])
-            M[:, :3] += 0.0
-            for i in range(3):
-                M[i, i] += lam2
-            M[:, 3] = F.T if m <= n else (Jt @ F[..., None])[..., 0].T
-            y = _lu_solve3(M)                 # (3, K)
-        else:
-            A = _gram(J, m <= n).transpose(2, 0, 1).copy()
-            A += 0.0
-            for i in range(s):
-                A[:, i, i] += lam2
-            rhs = F if m <= n else (Jt @ F[..., None])[..., 0]
-            y = _lu_solve_small(A, rhs).T     # (s, K)
+    if 0 < s <= _SMALL:
+        # J Jᵀ + λ² I (or Jᵀ J + λ² I), symmetric: _ldl_solve, the same bits for any K
+        rhs = F if m <= n else (Jt @ F[..., None])[..., 0]           # (K, s)
+        if K < _LDL_FLOATS:
+            G, b, l2, h = _gram(J, m <= n).tolist(), rhs.tolist(), lam2.tolist(), np.empty((K, n))
+            for k in range(K):
+                try:
+                    y = _ldl_solve_floats([[row[k] for row in Gi] for Gi in G], l2[k], b[k])
+                except ZeroDivisionError:
+                    y = [math.nan] * s
+                if m > n:
+                    h[k] = y
+                else:         # Jᵀ y summed as below (a row of J at a time)
+                    h[k] = J[k, 0] * y[0]
+                    for i in range(1, m):
+                        h[k] += J[k, i] * y[i]
+            return h
+        y = _ldl_solve(_gram(J, m <= n), lam2, rhs.T)                  # (s, K)
         if m > n:
             return y.T
         # Jᵀ y, summed in the order of the matmul's: h = Σ_i J[:, i, :] y_i

@@ -424,10 +424,34 @@ def _hard_steps(rng, K, m, n):
     return J, F
 
 
+def _symmetric_elimination(A, b):
+    """Textbook Gaussian elimination without pivoting on a symmetric matrix, reading its
+    upper triangle (row k's entries as the multipliers' numerators), then back substitution
+    left to right: one system, Python floats. None where a pivot is 0."""
+    A, b, s = [list(map(float, row)) for row in A], list(map(float, b)), len(b)
+    for k in range(s):
+        if A[k][k] == 0.0:
+            return None
+        for i in range(k + 1, s):
+            lk = A[k][i] / A[k][k]
+            for j in range(i, s):
+                A[i][j] = A[i][j] - lk * A[k][j]
+            b[i] = b[i] - lk * b[k]
+    x = [0.0] * s
+    for i in range(s - 1, -1, -1):
+        acc = b[i]
+        for j in range(i + 1, s):
+            acc = acc - A[i][j] * x[j]
+        x[i] = acc / A[i][i]
+    return x
+
+
 def _plain_damped(J, F, lam):
-    """The damped step written plainly (LAPACK per problem, λ²·I added, no shortcuts). J Jᵀ
-    (or Jᵀ J) is the sum of the products in index order, each rounded, as the course computes
-    it (not BLAS, whose fused multiply-adds round differently)."""
+    """The damped step written plainly (λ²·I added, one system at a time, no shortcuts): for
+    systems up to 3 x 3 by symmetric Gaussian elimination without pivoting (as the course
+    solves them: the damped matrix is positive definite), larger ones by LAPACK. J Jᵀ (or
+    Jᵀ J) is the sum of the products in index order, each rounded, as the course computes it
+    (not BLAS, whose fused multiply-adds round differently)."""
     K, m, n = J.shape
     Jt = np.swapaxes(J, -1, -2)
     rows = J if m <= n else Jt                               # (K, s, d): A = rows rowsᵀ
@@ -438,6 +462,11 @@ def _plain_damped(J, F, lam):
     rhs = F[..., None] if m <= n else Jt @ F[..., None]
     y = np.full(rhs.shape, np.nan)
     for k in range(K):
+        if min(m, n) <= 3:
+            x = _symmetric_elimination(A[k], rhs[k, :, 0])
+            if x is not None:
+                y[k, :, 0] = x
+            continue
         try:
             y[k] = np.linalg.solve(A[k], rhs[k])
         except np.linalg.LinAlgError:
@@ -590,3 +619,45 @@ def test_gram_is_the_sum_of_products_in_order_whatever_the_batch(shape):
         broken = plain.copy()
         broken[0, -1, 5] = np.nextafter(broken[0, -1, 5], np.inf)       # one ulp: the check sees it
         assert not np.array_equal(batch + 0.0, broken + 0.0)
+
+
+@pytest.mark.parametrize("shape", [(3, 3), (2, 3), (3, 2), (2, 2), (2, 7), (1, 4), (3, 1)])
+def test_damped_solve_is_the_same_alone_or_in_any_batch_and_solves_the_system(shape):
+    """The damped solve up to 3 x 3 (symmetric elimination, methods._ldl_solve): on Python floats
+    below _LDL_FLOATS problems, as vectors from there: a problem's h has the same bits alone as
+    in a batch of either kind, and it solves (J Jᵀ + λ² I) y = F (or the Jᵀ J form) to rounding;
+    exactly singular systems (λ = 0, J = 0) come out not finite, never raise."""
+    from ikcourse.methods import _LDL_FLOATS, _damped_solve, _ldl_solve, _ldl_solve_floats
+    m, n = shape
+    rng = np.random.default_rng(m * 10 + n)
+    K = 300
+    J = rng.normal(size=(K, m, n)) * 10.0 ** rng.integers(-3, 3, size=(K, 1, 1))
+    F = rng.normal(size=(K, m))
+    lam = 10.0 ** rng.uniform(-4, 1, K)
+    J[:3] = 0.0
+    lam[:2] = 0.0                                        # 0 x 0 + 0: singular
+    J[3, 0] = -0.0
+    with np.errstate(all="ignore"):
+        batch = _damped_solve(J, F, lam)
+        alone = np.concatenate([_damped_solve(J[k:k + 1], F[k:k + 1], lam[k:k + 1]) for k in range(K)])
+        few = np.concatenate([_damped_solve(J[k:k + _LDL_FLOATS - 1], F[k:k + _LDL_FLOATS - 1],
+                                            lam[k:k + _LDL_FLOATS - 1])
+                              for k in range(0, K, _LDL_FLOATS - 1)])
+    assert np.array_equal(batch, alone, equal_nan=True) and np.array_equal(batch, few, equal_nan=True)
+    assert not np.isfinite(batch[:2]).any() and np.isfinite(batch[2:]).all()
+    s = min(m, n)
+    for k in range(2, K):
+        A = (J[k] @ J[k].T if m <= n else J[k].T @ J[k]) + lam[k] ** 2 * np.eye(s)
+        y = np.linalg.solve(A, F[k] if m <= n else J[k].T @ F[k])
+        h = J[k].T @ y if m <= n else y
+        assert np.allclose(batch[k], h, rtol=1e-8, atol=1e-12 * np.abs(h).max()), k
+    # the float and vector forms of the elimination itself, bit for bit; an ulp in G shows
+    G = rng.normal(size=(s, s, 50))
+    G = G + np.swapaxes(G, 0, 1)
+    b = rng.normal(size=(s, 50))
+    with np.errstate(all="ignore"):
+        vec = _ldl_solve(G, 0.5, b)
+    floats = np.array([_ldl_solve_floats(G[..., k].tolist(), 0.5, b[:, k].tolist()) for k in range(50)]).T
+    assert np.array_equal(vec, floats)
+    G[0, s - 1, 7] = np.nextafter(G[0, s - 1, 7], np.inf)
+    assert s == 1 or not np.array_equal(_ldl_solve(G, 0.5, b), vec)

@@ -192,39 +192,6 @@ def test_solve_one_gives_solve_s_numbers_bit_for_bit():
     assert same_result(ex.pinv, solve(ARM3, TARGET, np.zeros(3), method="pinv", tol=1e-10, max_iter=60))
 
 
-def test_the_plain_lu_solve_is_lapack_s_bit_for_bit():
-    """_lu_solve_floats (the explorer's loop, Python floats) against methods._lu_solve_small (which
-    the solver's batches use, itself checked against LAPACK): sizes 1-3, random, ill-conditioned,
-    with pivot ties, zeros and negative zeros in the first column."""
-    from ikcourse.methods import _lu_solve_small
-    from ikcourse.widgets.damping import _lu_solve_floats
-    rng = np.random.default_rng(5)
-    compared = 0
-    for s in (1, 2, 3):
-        for trial in range(300):
-            A = rng.standard_normal((s, s)) * 10.0 ** rng.integers(-8, 8)
-            if trial % 3 == 0:
-                A[:, 0] = rng.choice([1.0, -1.0, 0.0, -0.0, 2.0], s)       # ties and zeros
-            if trial % 7 == 0:
-                A = A @ A.T + 1e-9 * np.eye(s)                              # symmetric, near singular
-            b = rng.standard_normal(s)
-            with np.errstate(all="ignore"):
-                ref = _lu_solve_small(A[None], b[None])[0]
-            try:
-                got = np.array(_lu_solve_floats(A.tolist(), b.tolist()))
-            except ZeroDivisionError:
-                assert not np.isfinite(ref).all()
-                continue
-            assert np.array_equal(got, ref, equal_nan=True), (A.tolist(), b.tolist())
-            compared += 1
-    assert compared > 800
-    # and it can fail: one entry an ulp off changes the answer
-    A, b = [[4.0, 1.0, 0.5], [1.0, 3.0, 0.25], [0.5, 0.25, 2.0]], [1.0, 2.0, 3.0]
-    B = [row[:] for row in A]
-    B[1][1] = float(np.nextafter(3.0, 4.0))
-    assert _lu_solve_floats(A, b) != _lu_solve_floats(B, b)
-
-
 def test_the_comparison_catches_a_wrong_answer():
     from ikcourse.widgets.damping import solve_one
     fast = solve_one(ARM3, TARGET, np.zeros(3), "dls", tol=1e-10, max_iter=60, damping=0.3)

@@ -10,6 +10,7 @@ from numpy.typing import ArrayLike
 
 from ikcourse._validate import as_float_array, positive_float, positive_int
 from ikcourse.arm import PlanarArm
+from ikcourse.methods import _ldl_solve_floats
 from ikcourse.methods import _gram
 from ikcourse.plotting import COLORS, ArmArtist, draw_workspace, setup_workspace_axes
 from ikcourse.solvers import METHODS, IKResult, solve
@@ -197,10 +198,11 @@ def solve_one(arm: PlanarArm, target: np.ndarray, q0: np.ndarray, method: str, *
     (about 0.35 ms an iteration, 55 iterations for the lecture's target) goes to the
     bookkeeping of a batch. Here the common case runs as a plain loop: a target the reach
     screen passes (gap ≤ tol), iterated until it converges or reaches ``max_iter``, with
-    every operation of ``solve``'s on the same numbers in the same order (elementwise ones
-    on Python floats, which round alike; cos/sin, the matrix products, the linear solve,
-    the pseudoinverse and the sums of products by the numpy calls ``solve`` makes, on arrays
-    of the same shape). Anything else — a target outside or on the edge of the workspace, a
+    every operation of ``solve``'s on the same numbers in the same order: the elementwise
+    ones, the sums of products and the damped solve (:func:`ikcourse.methods._ldl_solve_floats`)
+    on Python floats, which round alike; cos/sin, the pseudoinverse and the descent test's
+    sums when a problem is within rounding of its line by the numpy calls ``solve`` makes,
+    on arrays of the same shape. Anything else — a target outside or on the edge of the workspace, a
     singular or stalled step, a step that is not finite, an arm of 8 or more joints or one
     with its own kinematics — is handed to :func:`ikcourse.solvers.solve` itself.
     ``tests/test_widgets_damping.py`` checks the two agree exactly on many targets.
@@ -219,50 +221,6 @@ def solve_one(arm: PlanarArm, target: np.ndarray, q0: np.ndarray, method: str, *
     if run is None:
         return solve(arm, target, q0, method=method, tol=tol, max_iter=max_iter, **options)
     return run
-
-
-def _lu_solve_floats(A: list, b: list) -> list:
-    """:func:`ikcourse.methods._lu_solve_small` for one system of size 1, 2 or 3 on Python
-    floats: the same operations in the same order (each rounds alike), so the same bits as
-    ``np.linalg.solve``; raises ZeroDivisionError where a pivot is exactly 0 (numpy's would give
-    a result that is not finite)."""
-    s = len(b)
-    if s == 1:
-        return [b[0] / A[0][0]]
-    if s == 2:
-        c0, c1 = A[0][0], A[1][0]
-        s0 = abs(c1) > abs(c0)                              # rows exchanged
-        u00, o = (c1, c0) if s0 else (c0, c1)
-        l10 = o * (1.0 / u00)
-        u01 = A[1][1] if s0 else A[0][1]
-        u11 = (A[0][1] if s0 else A[1][1]) - l10 * u01
-        f0, f1 = (b[1], b[0]) if s0 else (b[0], b[1])
-        x1 = (f1 - f0 * l10) / u11
-        return [(f0 - x1 * u01) / u00, x1]
-    # s == 3: methods._lu_solve3 on the augmented rows [A | b]
-    M = [A[0] + [b[0]], A[1] + [b[1]], A[2] + [b[2]]]
-    m0, m1, m2 = abs(M[0][0]), abs(M[1][0]), abs(M[2][0])
-    top = math.nan if (m0 != m0 or m1 != m1) else (m0 if m0 >= m1 else m1)    # np.maximum
-    p2 = m2 > top
-    p1 = m1 > m0 and not p2
-    R0 = M[2] if p2 else (M[1] if p1 else M[0])
-    u00, u01, u02, f0 = R0
-    r00 = 1.0 / u00
-    W = []
-    for swap, row in ((p1, M[1]), (p2, M[2])):
-        B = M[0] if swap else row
-        lm = B[0] * r00
-        W.append((B[1] - lm * u01, B[2], lm * u02, B[3] - lm * f0))
-    q = abs(W[1][0]) > abs(W[0][0])
-    P, O = (W[1], W[0]) if q else (W[0], W[1])
-    u11, t1, s1, y1 = P
-    o, t2, s2, f2 = O
-    l21 = o * (1.0 / u11)
-    u12 = t1 - s1
-    u22 = t2 - (s2 + l21 * u12)
-    x2 = (f2 - y1 * l21) / u22
-    x1 = (y1 - x2 * u12) / u11
-    return [((f0 - x2 * u02) - x1 * u01) / u00, x1, x2]
 
 
 def _plain_run(arm, target, q0, method, tol, max_iter, damping) -> IKResult | None:
@@ -330,11 +288,9 @@ def _plain_run(arm, target, q0, method, tol, max_iter, damping) -> IKResult | No
             cols = [list(col) for col in zip(*J)]             # the n columns of J (Jᵀ's rows)
             g = [dot(col, F) for col in cols]                 # JᵀF
             if method == "dls":                             # methods.damped_step, K = 1
-                R = J if wide else cols                     # _gram(J, wide): R Rᵀ, + 0.0, + λ² I
-                A = [[dot(R[i], R[j]) + 0.0 for j in range(s)] for i in range(s)]
-                for i in range(s):
-                    A[i][i] = A[i][i] + lam2
-                y = _lu_solve_floats(A, F if wide else g)
+                R = J if wide else cols                     # _gram(J, wide) = R Rᵀ (upper triangle)
+                G = [[dot(R[i], R[j]) if j >= i else 0.0 for j in range(s)] for i in range(s)]
+                y = _ldl_solve_floats(G, lam2, F if wide else g)
                 h = [dot(col, y) for col in cols] if wide else y
             else:                                           # methods.pinv_step, K = 1
                 Ja = np.array([J])
