@@ -712,11 +712,20 @@ def _restart(p: _Problem, reach: _Reach, seeds: _Seeds | None, run: _Run,
     """Retry failed problems from the seeds, then from seeded random starts (in place).
 
     ``seeds`` None: the seeds are made here, at the first retry, for the problems retried
-    then (``q_start`` the starts they are ordered by); later retries are among them."""
-    starts = _seeding.random_starts(p.n, p.restarts, p.seed, p.limits)
+    then (``q_start`` the starts they are ordered by); later retries are among them.
+
+    Only the problems retried in a round can need another: a problem not retried keeps its
+    reason (and a proven one stays proven), so after the first round the retry test looks only
+    at the rows just retried. The random starts depend only on ``(n, restarts, seed, limits)``:
+    they are drawn when a round first needs one."""
+    starts = None                     # the random starts, drawn at their first use
     base = None                       # the rows the seeds belong to (None: every row)
+    retry = None
     for r in range(1, p.restarts + 1):
-        retry = np.flatnonzero(np.isin(run.reason, RETRY_REASONS) & ~reach.far_unfit)
+        if retry is None:
+            retry = np.flatnonzero(_retrying(run.reason) & ~reach.far_unfit)
+        else:                         # (far_unfit rows were never retried)
+            retry = retry[_retrying(run.reason[retry])]
         if seeds is None:
             seeds = _seed(p, reach, retry, q_start[retry])
             base, n_cand = retry, seeds.count(retry.size)
@@ -733,6 +742,8 @@ def _restart(p: _Problem, reach: _Reach, seeds: _Seeds | None, run: _Run,
             q_r[use_cand] = seeds.q[at[use_cand], r - 1]
         rand = ~use_cand
         if rand.any():
+            if starts is None:
+                starts = _seeding.random_starts(p.n, p.restarts, p.seed, p.limits)
             q_r[rand] = starts[(r - 1 - n_cand[at[rand]])]
         reason_r = np.full(retry.size, "max_iter", dtype="<U11")
         F_r, err_r, it_r, hq_r, he_r = _iterate(
@@ -748,6 +759,14 @@ def _restart(p: _Problem, reach: _Reach, seeds: _Seeds | None, run: _Run,
             run.hq, run.he = _pad_history(run.hq, length), _pad_history(run.he, length)
             run.hq[:, retry] = _pad_history(hq_r, length)
             run.he[:, retry] = _pad_history(he_r, length)
+
+
+def _retrying(reason: np.ndarray) -> np.ndarray:
+    """Where ``reason`` is one of :data:`RETRY_REASONS` (``np.isin``'s answer, without its sort)."""
+    out = reason == RETRY_REASONS[0]
+    for name in RETRY_REASONS[1:]:
+        out |= reason == name
+    return out
 
 
 def _border_fallback(p: _Problem, reach: _Reach, run: _Run) -> None:
