@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ikcourse._validate import as_float_array, choice
-from ikcourse.workspace import Reachability, annulus, chain_reachability, rounding_slack
+from ikcourse.workspace import Reachability, annulus, annulus_gap, chain_reachability, rounding_slack
 
 Task = Literal["position", "pose"]
 TASKS: tuple[str, ...] = ("position", "pose")
@@ -478,15 +478,25 @@ class PlanarArm:
             point = target
         elif self.n == 3 and task == "pose":
             phi = target[..., 2]
-            point = target[..., :2] - L[2] * np.stack([np.cos(phi), np.sin(phi)], axis=-1)
+            point = np.empty(target.shape[:-1] + (2,))      # the wrist (one array op per axis)
+            point[..., 0] = target[..., 0] - L[2] * np.cos(phi)
+            point[..., 1] = target[..., 1] - L[2] * np.sin(phi)
         else:
             return None
-        rep = chain_reachability(L[:2], point, rounding_slack(L))
-        q = two_link_branches(float(L[0]), float(L[1]), point)
+        # the reachable test of chain_reachability(L[:2], point, rounding_slack(L)), alone
+        r_min, r_max = annulus(L[:2])
+        r = np.hypot(point[..., 0], point[..., 1])
+        reachable = annulus_gap(r, r_min, r_max) <= rounding_slack(L)
+        q2 = two_link_branches(float(L[0]), float(L[1]), point)
         if task == "pose":
-            theta3 = wrap_angle(target[..., None, 2] - q.sum(axis=-1))
-            q = np.concatenate([q, theta3[..., None]], axis=-1)
-        return q, np.repeat(rep.reachable[..., None], 2, axis=-1), True
+            q = np.empty(q2.shape[:-1] + (3,))
+            q[..., :2] = q2
+            q[..., 2] = wrap_angle(target[..., None, 2] - q2.sum(axis=-1))
+        else:
+            q = q2
+        ok = np.empty(reachable.shape + (2,), dtype=bool)
+        ok[...] = reachable[..., None]
+        return q, ok, True
 
     def residual(self, q: ArrayLike, target: ArrayLike, task: Task | None = None) -> np.ndarray:
         """The IK residual ``F(θ) = FK(θ) − target``.

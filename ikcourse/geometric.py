@@ -242,9 +242,12 @@ def two_link_branches(l1: float, l2: float, target: np.ndarray) -> np.ndarray:
     # of an L1 = L2 arm the direction is undefined: the documented choice β = 0.
     beta = np.where(p > 0, np.arctan2(l2 * np.sin(theta2), l1 + l2 * np.cos(theta2)), 0.0)
     gamma = np.arctan2(y, x)
-    branch0 = np.stack([wrap_angle(gamma - beta), theta2], axis=-1)
-    branch1 = np.stack([wrap_angle(gamma + beta), 0.0 - theta2], axis=-1)  # 0 - x: no -0.0
-    return np.stack([branch0, branch1], axis=-2)
+    out = np.empty(p.shape + (2, 2))                # [..., branch, joint]
+    out[..., 0, 0] = wrap_angle(gamma - beta)
+    out[..., 0, 1] = theta2
+    out[..., 1, 0] = wrap_angle(gamma + beta)
+    out[..., 1, 1] = 0.0 - theta2                   # 0 - x: no -0.0
+    return out
 
 
 def lecture_two_link_ik(l1: float, l2: float, target: ArrayLike) -> np.ndarray:

@@ -662,8 +662,10 @@ def _seed(p: _Problem, reach: _Reach, rows: np.ndarray | None = None,
         complete = bool(form[2])
     if not parts_q:
         return _Seeds(None, None, proven)
-    cand_q = np.nan_to_num(np.concatenate(parts_q, axis=1))
-    cand_ok = np.concatenate(parts_ok, axis=1)
+    cand_q = np.concatenate(parts_q, axis=1) if len(parts_q) > 1 else parts_q[0]
+    if not np.isfinite(cand_q).all():             # (nan_to_num's work only where it has some)
+        cand_q = np.nan_to_num(cand_q)
+    cand_ok = np.concatenate(parts_ok, axis=1) if len(parts_ok) > 1 else parts_ok[0]
     if p.limits is not None:
         cand_q, inside = _seeding.shift_into_bounds(cand_q, p.limits[0], p.limits[1])
         cand_ok = cand_ok & inside
@@ -671,8 +673,8 @@ def _seed(p: _Problem, reach: _Reach, rows: np.ndarray | None = None,
             proven = ~reach.done[sel] & ~reach.far_unfit[sel] & ~cand_ok.any(axis=-1)
     dist = np.linalg.norm(wrap_angle(cand_q - q_ref[:, None, :]), axis=-1)
     order = np.argsort(np.where(cand_ok, dist, np.inf), axis=-1, kind="stable")
-    return _Seeds(np.take_along_axis(cand_q, order[..., None], axis=1),
-                  np.take_along_axis(cand_ok, order, axis=1), proven)
+    rows_n = np.arange(N)[:, None]                # (np.take_along_axis's gather, indexed)
+    return _Seeds(cand_q[rows_n, order], cand_ok[rows_n, order], proven)
 
 
 @dataclass

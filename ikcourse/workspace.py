@@ -132,6 +132,17 @@ class Reachability:
                 f"infinitely many solutions), {n - ok} unreachable{reach})")
 
 
+def annulus_gap(r: np.ndarray, r_min: float, r_max: float) -> np.ndarray:
+    """How far points at distance ``r`` from the base are outside the annulus ``[r_min, r_max]``.
+
+    Examples
+    --------
+    >>> annulus_gap(np.array([0.5, 2.0, 4.0]), 1.0, 3.0).tolist()
+    [0.5, 0.0, 1.0]
+    """
+    return np.maximum(r - r_max, 0.0) + np.maximum(r_min - r, 0.0)
+
+
 def chain_reachability(lengths: np.ndarray, point: np.ndarray, slack: float = 0.0) -> Reachability:
     """Reachability of points ``(..., 2)`` by a planar chain with links ``lengths`` (k,).
 
@@ -153,7 +164,7 @@ def chain_reachability(lengths: np.ndarray, point: np.ndarray, slack: float = 0.
     r_min, r_max = annulus(lengths)
     r = np.hypot(point[..., 0], point[..., 1])
     alpha = np.arctan2(point[..., 1], point[..., 0])
-    outside = np.maximum(r - r_max, 0.0) + np.maximum(r_min - r, 0.0)
+    outside = annulus_gap(r, r_min, r_max)
     reachable = outside <= slack
     boundary = (np.abs(r - r_max) <= slack) | (np.abs(r - r_min) <= slack)
     infinite = reachable & (r == 0)
@@ -170,4 +181,4 @@ def chain_reachability(lengths: np.ndarray, point: np.ndarray, slack: float = 0.
                         distance=r, infinite=infinite, r_min=r_min, r_max=r_max, target=point)
 
 
-__all__ = ["Reachability", "annulus", "chain_reachability", "rounding_slack", "ROUNDING"]
+__all__ = ["Reachability", "annulus", "annulus_gap", "chain_reachability", "rounding_slack", "ROUNDING"]
