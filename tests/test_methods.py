@@ -9,7 +9,7 @@ from ikcourse import PlanarArm, solve
 from ikcourse.methods import (damped_step, dls_step, lm_init, lm_step, pinv_step,
                               transpose_step)
 from ikcourse.seeding import random_starts, shift_into_bounds
-from ikcourse.solvers import METHODS, REASONS, as_bounds
+from ikcourse.solvers import METHODS, REASONS, RETRY_REASONS, as_bounds
 
 LECTURE_ARM = PlanarArm([2.0, 1.0, 1.0])
 LECTURE_Q0 = np.array([np.pi / 3, np.pi / 6, np.pi / 6])
@@ -314,6 +314,42 @@ def test_closed_form_seeds_come_before_random_ones():
     no_cf = solve(arm, [2.0, 0.0], [0.0, 0.0], method="lm", restarts=3, closed_form=False)
     assert no_cf.success and no_cf.iterations > 1
 
+
+def test_each_problem_is_retried_until_a_start_works_and_then_no_more():
+    """Rows of one batch done after different rounds: the row whose target is the tip at the
+    k-th random start converges at attempt k + 2 (max_iter=0: an attempt only checks its start)
+    and is not retried after it; the others keep their first or last attempt."""
+    arm = PlanarArm([1.0, 0.8, 0.6, 0.4])                  # no closed form: random starts only
+    q0 = np.full(4, 0.3)
+    starts = random_starts(4, 5, seed=4)
+    order = [3, 0, 4, 1, 2]
+    targets = np.concatenate([arm.fk(starts[order]), arm.fk(q0[None]), [[9.0, 0.0]],
+                              arm.fk(np.array([[1.2, -0.4, 0.9, 0.2]]))])
+    res = solve(arm, targets, q0, method="lm", max_iter=0, restarts=5, seed=4)
+    assert res.attempts.tolist() == [k + 2 for k in order] + [1, 1, 6]
+    assert res.reason.tolist() == ["converged"] * 6 + ["unreachable", "max_iter"]
+    np.testing.assert_array_equal(res.q[:5], starts[order])
+    np.testing.assert_array_equal(res.q[5], q0)
+    np.testing.assert_array_equal(res.q[7], starts[4])       # the last attempt's start
+    assert res.total_iterations.tolist() == [0] * 8
+
+
+def test_random_starts_follow_the_closed_form_seeds():
+    """Both closed-form seeds fail (tol below rounding), so attempts 4-6 start from the random
+    starts 0-2: the last is what is returned, and every attempt's iterations are counted."""
+    target, q0, kw = ARM2.fk([0.7, 1.1]), np.array([0.3, 0.3]), dict(method="lm", tol=1e-300, max_iter=2)
+    res = solve(ARM2, target, q0, restarts=5, seed=5, **kw)
+    assert res.attempts == 6 and not res.success
+    branches, ok, _ = ARM2.closed_form(target[None], "position")
+    assert ok.all()
+    starts = random_starts(2, 5, seed=5)
+    tries = [solve(ARM2, target, s, **kw) for s in [q0, *branches[0], *starts[:3]]]
+    assert all(t.reason in RETRY_REASONS for t in tries)
+    last = tries[-1]
+    np.testing.assert_array_equal(res.q, last.q)
+    np.testing.assert_array_equal(res.history, last.history)
+    assert (res.reason, res.iterations) == (last.reason, last.iterations)
+    assert res.total_iterations == sum(t.iterations for t in tries)
 
 def test_robust_batch_equals_one_by_one_and_restarts_do_not_depend_on_the_batch():
     targets = np.array([[2.5, 0.0], [1.0, 2.0], [3.5, 0.0], [-2.0, 0.0], [9.0, 0.0]])
