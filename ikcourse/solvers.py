@@ -671,7 +671,8 @@ def _seed(p: _Problem, reach: _Reach, rows: np.ndarray | None = None,
         cand_ok = cand_ok & inside
         if complete:       # closed-form rows come last; the boundary row is one of them too
             proven = ~reach.done[sel] & ~reach.far_unfit[sel] & ~cand_ok.any(axis=-1)
-    dist = np.linalg.norm(wrap_angle(cand_q - q_ref[:, None, :]), axis=-1)
+    d = wrap_angle(cand_q - q_ref[:, None, :])
+    dist = np.sqrt(np.add.reduce(d * d, axis=-1))   # np.linalg.norm(d, axis=-1), without its checks
     order = np.argsort(np.where(cand_ok, dist, np.inf), axis=-1, kind="stable")
     rows_n = np.arange(N)[:, None]                # (np.take_along_axis's gather, indexed)
     return _Seeds(cand_q[rows_n, order], cand_ok[rows_n, order], proven)
