@@ -725,10 +725,9 @@ def _restart(p: _Problem, reach: _Reach, seeds: _Seeds | None, run: _Run,
     base = None                       # the rows the seeds belong to (None: every row)
     retry = None
     for r in range(1, p.restarts + 1):
-        if retry is None:
-            retry = np.flatnonzero(_retrying(run.reason) & ~reach.far_unfit)
-        else:                         # (far_unfit rows were never retried)
-            retry = retry[_retrying(run.reason[retry])]
+        if retry is None:             # one comparison over the batch ("converged" is no retry reason)
+            retry = np.flatnonzero((run.reason != "converged") & ~reach.far_unfit)
+        retry = retry[_retrying(run.reason[retry])]
         if seeds is None:
             seeds = _seed(p, reach, retry, q_start[retry])
             base, n_cand = retry, seeds.count(retry.size)
