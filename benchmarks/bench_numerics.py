@@ -1,4 +1,4 @@
-"""Two costs issue 17 cut, each measured against what it replaced in this one run.
+"""Three costs issue 17 cut, each measured against what it replaced in this one run.
 
 Run: ``.venv/bin/python benchmarks/bench_numerics.py`` (about 30 s; or ``tools/course.py bench``).
 
@@ -11,6 +11,11 @@ Run: ``.venv/bin/python benchmarks/bench_numerics.py`` (about 30 s; or ``tools/c
   ``ikcourse.methods._gram`` (sums of products in index order, vectors over the batch) against
   ``J @ Jᵀ`` (numpy's matmul: one BLAS call per matrix), and the whole LM solve of 2000 targets
   for scale. Medians of interleaved rounds.
+* **The damped 3 x 3 solve** of the same 2000 problems, (J Jᵀ + λ² I) y = F with λ = 0.1:
+  ``ikcourse.methods._ldl_solve`` (symmetric elimination without pivoting, vectors over the batch)
+  against what it replaced, LAPACK's partial pivoting written out element by element
+  (``methods._lu_solve3``, used from 320 problems) and ``np.linalg.solve`` (LAPACK, used below);
+  all three solve the same systems. Medians of interleaved rounds.
 
 Figures are medians of this one run on a shared machine; the ratios are the figures to quote.
 """
@@ -56,7 +61,7 @@ def figure():
 
 def main() -> int:
     from ikcourse import PlanarArm, solve
-    from ikcourse.methods import _gram
+    from ikcourse.methods import _gram, _ldl_solve, _lu_solve3
     from ikcourse.plotting import FIGURE_DPI, _png_at_dpi, unlabelled_axes
 
     fig = figure()
@@ -80,6 +85,22 @@ def main() -> int:
     print(f"  J @ Jᵀ (BLAS per matrix): {1e3 * gram_ms['blas']:8.1f}")
     print(f"  methods._gram:            {1e3 * gram_ms['gram']:8.1f}   gram / BLAS {gram_ms['gram'] / gram_ms['blas']:.2f}")
     print(f"  (one LM solve of 2000 targets, for scale: {lm_ms:.1f} ms)")
+
+    G, F = _gram(J, True), rng.normal(size=(2000, 3))
+    A = G.transpose(2, 0, 1) + 0.01 * np.eye(3)                     # (K, 3, 3)
+    M = np.empty((3, 4, 2000))
+    M[:, :3], M[:, 3] = A.transpose(1, 2, 0), F.T
+    with np.errstate(all="ignore"):
+        solve_ms = interleaved({"lapack": lambda: np.linalg.solve(A, F[..., None]),
+                                "pivoting": lambda: _lu_solve3(M),
+                                "ldl": lambda: _ldl_solve(G, 0.01, F.T)}, ROUNDS, 50)
+        agree = float(np.abs(_ldl_solve(G, 0.01, F.T) - _lu_solve3(M)).max())
+    print(f"\n(J Jᵀ + λ² I) y = F for the same 2000 Jacobians, λ = 0.1 (µs, median of {ROUNDS} interleaved rounds)")
+    print(f"  np.linalg.solve (LAPACK):           {1e3 * solve_ms['lapack']:8.1f}")
+    print(f"  partial pivoting, elementwise:      {1e3 * solve_ms['pivoting']:8.1f}")
+    print(f"  methods._ldl_solve:                 {1e3 * solve_ms['ldl']:8.1f}   "
+          f"ldl / pivoting {solve_ms['ldl'] / solve_ms['pivoting']:.2f}, ldl / LAPACK {solve_ms['ldl'] / solve_ms['lapack']:.2f}")
+    print(f"  (largest difference between the two elementwise solutions: {agree:.1e})")
     return 0
 
 
