@@ -186,12 +186,14 @@ def test_a_gain_sweep_on_notebook_10s_circle_and_a_one_ulp_gain_is_told_apart():
 
 
 def test_a_sweep_of_more_gains_than_the_small_solve_threshold_still_matches():
-    """From 64 problems on the damped 2 x 2 solve takes its elementwise path (methods._SMALL_BATCH)."""
+    """A single run solves its damped 2 x 2 systems on Python floats (below methods._LDL_FLOATS
+    problems) and forms J Jᵀ all at once; a sweep of more gains than methods._GRAM_ROWS takes the
+    vector paths of both: the same bits."""
     from ikcourse import methods
     arm, q0 = PlanarArm([2.0, 1.0, 1.0]), np.array([0.2, 1.2, 1.5])
     t = np.linspace(0.0, 1.0, 21)
     xs = arm.fk(q0) + 0.3 * np.stack([t, t * t], axis=-1)
-    gains = np.linspace(0.0, 5.0, methods._SMALL_BATCH[2] + 6)
+    gains = np.linspace(0.0, 5.0, max(methods._GRAM_ROWS, methods._LDL_FLOATS) + 6)
     runs = follow_diffik_gains(arm, xs, q0, t, gains, secondary="manipulability")
     for k, run in zip(gains, runs):
         _assert_same_run(run, follow_diffik(arm, xs, q0, t, "ignore", secondary="manipulability",

@@ -562,9 +562,10 @@ def _plain_step(name, J, F, state):
 @pytest.mark.parametrize("name", ["newton", "dls", "lm"])
 def test_kernels_are_the_steps_bit_for_bit(name):
     """The loop's fast form of a rule (``Method.kernel``: ‖F‖ given, ‖h‖ returned, the
-    finiteness test from the norm, element-by-element LU for batches) gives the public step's
-    h and singular mask exactly, and both equal the rule written plainly (one LAPACK solve per
-    problem, numpy's norms): the shortcuts change no bit."""
+    finiteness test from the norm, element-by-element solves for batches) gives the public step's
+    h and singular mask exactly, and both equal the rule written plainly (one solve per problem:
+    LAPACK for Newton, symmetric elimination for the damped systems; numpy's norms): the
+    shortcuts change no bit."""
     from ikcourse.methods import _row_norm
     rule = METHODS[name]
     rng = np.random.default_rng(7)
