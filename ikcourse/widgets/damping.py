@@ -11,7 +11,6 @@ from numpy.typing import ArrayLike
 from ikcourse._validate import as_float_array, positive_float, positive_int
 from ikcourse.arm import PlanarArm
 from ikcourse.methods import _ldl_solve_floats
-from ikcourse.methods import _gram
 from ikcourse.plotting import COLORS, ArmArtist, draw_workspace, setup_workspace_axes
 from ikcourse.solvers import METHODS, IKResult, solve
 from ikcourse.tolerances import GRADIENT_RCOND, ROUNDING, STALL_STEP
@@ -297,8 +296,11 @@ def _plain_run(arm, target, q0, method, tol, max_iter, damping) -> IKResult | No
                 P = np.linalg.pinv(Ja, rcond=rcond)
                 h = np.einsum("knm,km->kn", P, np.array([F]))[0].tolist()
             r = rcond if method == "dls" else GRADIENT_RCOND    # pinv tests descent at this one
-            gn, bound = norm(g), r * math.sqrt(sum(dot(row, row) for row in J)) * err
-            if not abs(gn - bound) > 1e-12 * bound:          # near the line: numpy's own sums
+            frob = math.sqrt(sum(dot(row, row) for row in J))
+            gn, bound = norm(g), r * frob * err
+            # ‖JᵀF‖ summed here and by numpy's einsum differ by a few ε ‖J‖ ‖F‖ at most: only a
+            # problem that close to the descent test's line needs numpy's own sums to decide
+            if not abs(gn - bound) > 1e-12 * frob * err + 1e-300:
                 Ja, Fa = np.array([J]), np.array([F])
                 gn = norm(np.einsum("kmn,km->kn", Ja, Fa)[0].tolist())
                 bound = r * math.sqrt(float(np.einsum("kij,kij->k", Ja, Ja)[0])) * err
