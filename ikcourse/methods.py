@@ -473,7 +473,8 @@ def _ldl_solve(G: np.ndarray, lam2: np.ndarray | float, b: np.ndarray) -> np.nda
 
     Gaussian elimination without pivoting, symmetric (LDLᵀ): for λ > 0 a damped matrix is
     positive definite, where no pivoting is needed for stability. Element by element over the
-    K systems, a dozen vector operations for 3 x 3 (a third of partial pivoting's cost), and
+    K systems: for 2000 3 x 3 systems 0.39x the time of partial pivoting written out the same
+    way (``benchmarks/bench_numerics.py``), and
     the same operations in the same order as :func:`_ldl_solve_floats`, so a problem's bits
     do not depend on its batch. Where a pivot is 0 (λ² lost next to ‖J‖², or λ = 0 and J
     rank-deficient) y is not finite. Call it inside ``np.errstate(all="ignore")``.
